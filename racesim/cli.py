@@ -1,0 +1,78 @@
+"""The ``racesim`` command line.
+
+Every subcommand lives in its own module under :mod:`racesim.commands`. Errors the project
+raises on purpose (:class:`~racesim.errors.RacesimError`) print one line on stderr and exit
+with code 2 (bad input) or 3 (a solve that did not converge, still saved); nothing else is
+caught, so a real bug still shows its traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+from collections.abc import Sequence
+
+from racesim import __version__
+from racesim.errors import ConfigError, RacesimError, SolveError
+
+EXIT_BAD_INPUT = 2
+EXIT_NOT_CONVERGED = 3
+EXIT_INTERRUPTED = 130
+
+
+def _commands() -> list:
+    import racesim.commands as pkg
+
+    mods = []
+    for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
+        if info.name.startswith("_"):
+            continue
+        mods.append(importlib.import_module(f"racesim.commands.{info.name}"))
+    return mods
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # exit 2 with one line, as argparse does, but say how to get help
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="racesim", description="Minimum-lap-time optimal control and simulation of race cars on 3D tracks."
+    )
+    parser.add_argument("--version", action="version", version=f"racesim {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for mod in _commands():
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP))
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "_run", None):
+        parser.print_help()
+        return EXIT_BAD_INPUT
+    try:
+        return int(args._run(args) or 0)
+    except ConfigError as exc:
+        print(f"racesim: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except SolveError as exc:
+        print(f"racesim: solve failed: {exc}", file=sys.stderr)
+        return EXIT_NOT_CONVERGED
+    except RacesimError as exc:
+        print(f"racesim: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("racesim: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())
