@@ -1,0 +1,130 @@
+"""YAML reading: safe loader only, alias bombs and oversize files refused; fuzzing the car loader."""
+
+from __future__ import annotations
+
+import copy
+import random
+
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from racesim import yamlio
+from racesim.car import car_from_mapping
+from racesim.errors import ConfigError
+from racesim.scenario import scenario_from_mapping
+
+
+def test_python_tags_are_not_executed():
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        yamlio.loads("!!python/object/apply:os.system ['echo hacked']", file="evil.yaml")
+
+
+def test_alias_bomb_is_refused_quickly():
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+    for i in range(1, 9):
+        refs = ", ".join([f"*a{i - 1}"] * 10)
+        lines.append(f"a{i}: &a{i} [{refs}]")
+    with pytest.raises(ConfigError, match="alias bomb"):
+        yamlio.loads("\n".join(lines), file="bomb.yaml")
+
+
+def test_oversize_file_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setattr(yamlio, "MAX_BYTES", 100)
+    p = tmp_path / "big.yaml"
+    p.write_text("a: " + "1" * 200)
+    with pytest.raises(ConfigError, match="larger than"):
+        yamlio.load(p)
+
+
+def test_syntax_error_names_line(tmp_path):
+    p = tmp_path / "broken.yaml"
+    p.write_text("a: [1, 2\nb: 3\n")
+    with pytest.raises(ConfigError, match=r"broken.yaml: not valid YAML at line"):
+        yamlio.load(p)
+
+
+def test_missing_file():
+    with pytest.raises(ConfigError, match="file not found"):
+        yamlio.load("/nonexistent/car.yaml")
+
+
+def test_atomic_write_leaves_no_partial_file(tmp_path, monkeypatch):
+    target = tmp_path / "out.json"
+    target.write_text("old")
+
+    def boom(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr("os.replace", boom)
+    with pytest.raises(OSError):
+        yamlio.atomic_write_text(target, "new")
+    assert target.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
+
+
+yaml_scalars = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**6), 10**6),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=12),
+)
+yaml_values = st.recursive(
+    yaml_scalars,
+    lambda children: st.one_of(
+        st.lists(children, max_size=4), st.dictionaries(st.text(max_size=8), children, max_size=4)
+    ),
+    max_leaves=20,
+)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(yaml_values)
+def test_random_documents_only_raise_config_error(doc):
+    for loader in (car_from_mapping, scenario_from_mapping):
+        try:
+            loader(doc, file="random.yaml")
+        except ConfigError:
+            pass
+
+
+def _paths(node, prefix=()):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield (*prefix, k)
+            yield from _paths(v, (*prefix, k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield (*prefix, i)
+            yield from _paths(v, (*prefix, i))
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.randoms(use_true_random=False), yaml_values, st.sampled_from(["replace", "delete", "rename"]))
+def test_mutated_car_file_only_raises_config_error(car_file_data, rnd: random.Random, value, action):
+    data = copy.deepcopy(car_file_data)
+    paths = list(_paths(data))
+    path = rnd.choice(paths)
+    parent = data
+    for part in path[:-1]:
+        parent = parent[part]
+    last = path[-1]
+    if action == "replace":
+        parent[last] = value
+    elif action == "delete":
+        del parent[last]
+    elif isinstance(parent, dict):
+        parent[str(last) + "x"] = parent.pop(last)
+    try:
+        car_from_mapping(data, file="mutated.yaml")
+    except ConfigError:
+        pass
+
+
+@pytest.fixture(scope="module")
+def car_file_data():
+    from pathlib import Path
+
+    return yaml.safe_load((Path(__file__).resolve().parents[2] / "cars" / "nascar_cup.yaml").read_text())
