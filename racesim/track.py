@@ -1,21 +1,282 @@
-"""Track files (placeholder until issue [B] lands the surface models).
+"""Track files: a closed centre line, half-widths and surface variants (``flat``, ``curved``).
 
-Today a track file is checked for its schema version and name only.
+Layout (schema_version 1; SI units, angles in radians; conventions of :mod:`racesim.surfaces.base`,
+inertial z down, ``n`` positive to the right)::
+
+    schema_version: 1
+    name: Darlington Raceway (synthetic)
+    length: 2095.0                      # centre-line length L, m
+    centre_line:
+      s: [0.0, 2.5, ...]                # grid, 0 <= s < L (the lap closes at L)
+      theta: [...]                      # Euler angles of eq. (3) on the grid ...
+      mu: [...]
+      phi: [...]
+      # ... or curvatures of eq. (4) with the start angles:
+      # Omega_x: [...], Omega_y: [...], Omega_z: [...], theta0: 0, mu0: 0, phi0: 0
+      turns: -1                         # winding of theta (-1 anticlockwise); derived for curvatures
+      origin: [0, 0, 0]                 # x_C(0), m
+    half_width_left: [...]              # m, left boundary at n = -w_l
+    half_width_right: [...]             # m, right boundary at n = +w_r
+    variants:
+      flat: {model: flat_ribbon}
+      curved: {model: variable_camber, a2: [...], a3: [...], a4: [...]}
+    landmarks: {Turn 2: 700.0, ...}     # optional, s of named places (for summaries)
+    reference: {outer_elevation_range_m: 4.49, ...}   # optional published figures to print beside
+    generator: {...}                    # optional provenance
+
+``load_track(path)`` returns a :class:`Track`; ``track.surface(variant, direction, approximation)``
+builds the :class:`~racesim.surfaces.road.RoadSurface` (``direction="reverse"`` is Appendix 1's
+change of running direction, :func:`racesim.surfaces.transforms.reverse_params`).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from racesim import yamlio
-from racesim.loading import check_schema
+import numpy as np
+
+from racesim import registry, yamlio
+from racesim.errors import ConfigError
+from racesim.loading import check_keys, check_schema
+
+_TOP = {
+    "schema_version": True,
+    "name": False,
+    "description": False,
+    "length": True,
+    "centre_line": True,
+    "half_width_left": True,
+    "half_width_right": True,
+    "variants": True,
+    "landmarks": False,
+    "reference": False,
+    "generator": False,
+}
+_EULER = ("theta", "mu", "phi")
+_OMEGA = ("Omega_x", "Omega_y", "Omega_z")
 
 
-def load_track(path: str | Path) -> dict[str, Any]:
+def _number(value: Any, file: str, key: str, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError("wrong type", file=file, key=key, expected="a number", found=value)
+    v = float(value)
+    if not math.isfinite(v) or (positive and v <= 0):
+        raise ConfigError("bad value", file=file, key=key, expected="a finite positive number", found=value)
+    return v
+
+
+def _array(value: Any, file: str, key: str, n: int | None) -> np.ndarray:
+    if not isinstance(value, (list, tuple)):
+        raise ConfigError("wrong type", file=file, key=key, expected="a list of numbers", found=value)
+    for i, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ConfigError("wrong type", file=file, key=f"{key}[{i}]", expected="a number", found=v)
+        if not math.isfinite(float(v)):
+            raise ConfigError("not finite", file=file, key=f"{key}[{i}]", expected="a finite number", found=v)
+    if n is not None and len(value) != n:
+        raise ConfigError("grid length mismatch", file=file, key=key, expected=f"{n} values (as s)", found=len(value))
+    return np.asarray(value, float)
+
+
+class Track:
+    """A loaded track file: ``name``, ``length``, ``landmarks`` and surfaces on demand."""
+
+    def __init__(self, data: Mapping[str, Any], file: str) -> None:
+        self.file = file
+        check_keys(data, _TOP, file)
+        self.name = str(data.get("name", Path(file).stem))
+        self.length = _number(data["length"], file, "length", positive=True)
+        cl = data["centre_line"]
+        if not isinstance(cl, Mapping):
+            raise ConfigError("wrong type", file=file, key="centre_line", expected="a mapping", found=cl)
+        s = _array(cl.get("s"), file, "centre_line.s", None)
+        n = len(s)
+        base: dict[str, Any] = {"length": self.length, "s": s}
+        if all(k in cl for k in _EULER):
+            check_keys(
+                cl, dict.fromkeys(("s", *_EULER), True) | {"turns": False, "origin": False}, file, "centre_line."
+            )
+            for k in _EULER:
+                base[k] = _array(cl[k], file, f"centre_line.{k}", n)
+            base["turns"] = _number(cl.get("turns", -1.0), file, "centre_line.turns")
+        elif all(k in cl for k in _OMEGA):
+            allowed = dict.fromkeys(("s", *_OMEGA), True) | {k: False for k in ("theta0", "mu0", "phi0", "origin")}
+            check_keys(cl, allowed, file, "centre_line.")
+            base.update(self._from_curvatures(cl, s, file))
+        else:
+            raise ConfigError(
+                "missing centre-line functions",
+                file=file,
+                key="centre_line",
+                expected="theta, mu, phi (eq. 3) or Omega_x, Omega_y, Omega_z (eq. 4)",
+            )
+        origin = cl.get("origin", [0.0, 0.0, 0.0])
+        base["origin"] = _array(origin, file, "centre_line.origin", 3)
+        for k in ("half_width_left", "half_width_right"):
+            w = _array(data[k], file, k, n)
+            if np.any(w <= 0):
+                i = int(np.argmax(w <= 0))
+                raise ConfigError("half-width must be positive", file=file, key=f"{k}[{i}]", found=float(w[i]))
+            base[k] = w
+        self._base = base
+        variants = data["variants"]
+        if not isinstance(variants, Mapping) or not variants:
+            raise ConfigError("wrong type", file=file, key="variants", expected="a mapping of variant name to model")
+        self.variants: dict[str, dict[str, Any]] = {}
+        for name, spec in variants.items():
+            key = f"variants.{name}"
+            if not isinstance(spec, Mapping) or "model" not in spec:
+                raise ConfigError(
+                    "missing key", file=file, key=f"{key}.model", expected="flat_ribbon | variable_camber"
+                )
+            extra = {}
+            for k, v in spec.items():
+                extra[k] = v if k == "model" else _array(v, file, f"{key}.{k}", n)
+            self.variants[str(name)] = extra
+        self.landmarks = {str(k): _number(v, file, f"landmarks.{k}") for k, v in (data.get("landmarks") or {}).items()}
+        self.reference = dict(data.get("reference") or {})
+        self.generator = data.get("generator")
+        self._cache: dict[tuple[str, str, str], Any] = {}
+        for name in self.variants:  # build each once: closure and model errors surface at load time
+            self.surface(name)
+
+    def _from_curvatures(self, cl: Mapping[str, Any], s: np.ndarray, file: str) -> dict[str, Any]:
+        from racesim.surfaces.centreline import euler_from_curvatures
+
+        n = len(s)
+        omega = np.vstack([_array(cl[k], file, f"centre_line.{k}", n) for k in _OMEGA])
+        start = tuple(_number(cl.get(k, 0.0), file, f"centre_line.{k}") for k in ("theta0", "mu0", "phi0"))
+        e, end = euler_from_curvatures(s, omega, self.length, start)
+        turns = (end[0] - start[0]) / (2 * math.pi)
+        dphi = (end[2] - start[2]) / (2 * math.pi)
+        if abs(turns - round(turns)) > 1e-4 or abs(end[1] - start[1]) > 1e-4 or abs(dphi - round(dphi)) > 1e-4:
+            raise ConfigError(
+                "the curvatures do not close the circuit",
+                file=file,
+                key="centre_line",
+                expected="theta to wind by a whole turn and mu, phi to return to their start values",
+                found=f"turns {turns:.6f}, mu {end[1] - start[1]:+.2e} rad, phi {end[2] - start[2]:+.2e} rad",
+                has_found=True,
+            )
+        return {"theta": e[0], "mu": e[1], "phi": e[2], "turns": float(round(turns))}
+
+    def surface(self, variant: str = "curved", direction: str = "forward", approximation: str = "exact") -> Any:
+        """The road surface of ``variant`` run in ``direction`` with ``approximation`` ("exact" | "paper")."""
+        if variant not in self.variants:
+            raise ConfigError(
+                "unknown surface variant",
+                file=self.file,
+                key="variants",
+                expected=" or ".join(self.variants),
+                found=variant,
+            )
+        if direction not in ("forward", "reverse"):
+            raise ConfigError("bad direction", file=self.file, expected="forward or reverse", found=direction)
+        if approximation not in ("exact", "paper"):
+            raise ConfigError("bad approximation", file=self.file, expected="exact or paper", found=approximation)
+        ck = (variant, direction, approximation)
+        if ck not in self._cache:
+            if direction != "forward" or approximation != "exact":
+                surf = self.surface(variant)
+                surf = surf.reversed() if direction == "reverse" else surf
+                self._cache[ck] = surf.with_approximation(approximation)
+            else:
+                spec = self.variants[variant]
+                key = f"variants.{variant}"
+                cls = registry.resolve("surfaces", spec["model"], file=self.file, key=f"{key}.model")
+                mapping = {**self._base, **{k: v for k, v in spec.items() if k != "model"}}
+                mapping = {k: (tuple(v) if isinstance(v, np.ndarray) else v) for k, v in mapping.items()}
+                try:
+                    self._cache[ck] = cls.from_mapping(mapping, file=self.file, key="")
+                except ConfigError as exc:
+                    head = (exc.key or "").split(".")[0].split("[")[0]
+                    if head in ("s", "theta", "mu", "phi", "turns", "origin"):
+                        raise ConfigError(
+                            exc.reason,
+                            file=self.file,
+                            key=f"centre_line.{exc.key}",
+                            expected=exc.expected,
+                            found=exc.found,
+                            has_found=exc.found is not None,
+                        ) from None
+                    if head in ("a2", "a3", "a4"):
+                        raise ConfigError(
+                            exc.reason,
+                            file=self.file,
+                            key=f"{key}.{exc.key}",
+                            expected=exc.expected,
+                            found=exc.found,
+                            has_found=exc.found is not None,
+                        ) from None
+                    raise
+        return self._cache[ck]
+
+
+def load_track(path: str | Path) -> Track:
+    """Read and validate a track file (ConfigError names the file and the key on any problem)."""
     data = check_schema(yamlio.load(path), str(path), "track")
-    return {"name": data.get("name", Path(path).stem), "file": str(path)}
+    return Track(data, str(path))
 
 
-def track_summary(track: Any) -> dict[str, Any]:
-    return {"kind": "track", "name": track["name"]}
+def _turns(surface: Any, ds: float = 1.0, radius_limit: float = 1000.0) -> list[tuple[float, float, float]]:
+    """Contiguous stretches with plan radius below ``radius_limit``: (start, end, min radius)."""
+    s = np.arange(0.0, surface.length, ds)
+    r = surface.plan_radius(s)
+    inside = r < radius_limit
+    if inside.all() or not inside.any():
+        return [(0.0, surface.length, float(r.min()))]
+    start = int(np.argmin(inside))  # a straight point: scan from there so no turn is split
+    idx = (np.arange(len(s)) + start) % len(s)
+    out, cur = [], []
+    for i in idx:
+        if inside[i]:
+            cur.append(i)
+        elif cur:
+            out.append(cur)
+            cur = []
+    if cur:
+        out.append(cur)
+    return [(float(s[c[0]]), float(s[c[-1]]), float(r[c].min())) for c in out]
+
+
+def track_summary(track: Track) -> dict[str, Any]:
+    """Closure, length, turns (min radius, mid-turn banking), camber variation, boundary elevations."""
+    from racesim.surfaces.darlington import boundary_ranges, camber_variation
+    from racesim.surfaces.road import heading_turns
+
+    ref = track.reference
+    out: dict[str, Any] = {"kind": "track", "name": track.name, "file": track.file}
+    first = next(iter(track.variants))
+    surf0 = track.surface("curved" if "curved" in track.variants else first)
+    gap = float(np.linalg.norm(surf0.closure_error()))
+    turns = heading_turns(surf0)
+    out["length"] = f"{track.length:.3f} m" + (f" (paper {ref['length_m']} m)" if "length_m" in ref else "")
+    out["grid"] = f"{len(surf0.centre.s)} points, step {track.length / len(surf0.centre.s):.3f} m"
+    out["variants"] = ", ".join(f"{k} ({v['model']})" for k, v in track.variants.items())
+    sense = "anticlockwise" if turns < 0 else "clockwise"
+    out["closure"] = f"|x_C(L) - x_C(0)| = {gap:.2e} m (limit 0.01 m); heading turns {turns:+.12f} ({sense})"
+    for k, (a, b, rmin) in enumerate(_turns(surf0), 1):
+        mid = 0.5 * (a + b)
+        bank = float(surf0.lateral_slope_deg(mid, 0.0)[0])
+        out[f"turn {k}"] = f"s {a:.0f}-{b:.0f} m, min plan radius {rmin:.1f} m, banking at s={mid:.0f} m {bank:.2f} deg"
+    for name, s in track.landmarks.items():
+        bank = float(surf0.lateral_slope_deg(s, 0.0)[0])
+        r = float(surf0.plan_radius(s)[0])
+        radius = f"plan radius {r:.0f} m" if r < 1e5 else "straight"
+        out[f"landmark {name}"] = f"s={s:.0f} m: banking {bank:.2f} deg, {radius}"
+    for variant in track.variants:
+        surf = track.surface(variant)
+        o, i = boundary_ranges(surf)
+        po = f" (paper {ref['outer_elevation_range_m']} m)" if "outer_elevation_range_m" in ref else ""
+        pi_ = f" (paper {ref['inner_elevation_range_m']} m)" if "inner_elevation_range_m" in ref else ""
+        out[f"{variant} elevation range"] = f"outer/right boundary {o:.2f} m{po}, inner/left boundary {i:.2f} m{pi_}"
+        for name, s in track.landmarks.items():
+            if name.startswith("Turn") and "-" not in name and "tight" not in name:
+                out[f"{variant} camber variation {name}"] = (
+                    f"{camber_variation(surf, s):.2f} deg across the width at s={s:.0f} m"
+                    + (" (paper ~10 deg)" if variant == "curved" and "camber_variation_deg" in ref else "")
+                )
+    return out
