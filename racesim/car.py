@@ -80,7 +80,7 @@ _CAR_KEYS = {
     "name": False,
     "chassis": True,
     "tyres": True,
-    "aero": False,
+    "aero": True,
     "suspension": True,
     "powertrain": True,
 }

@@ -1,0 +1,42 @@
+"""``racesim tyre-rig CAR --out DIR [--corner fr ...] [--all]``: plot a car's tyres (and other components).
+
+Writes ``CORNER_curves.png`` (pure-slip force curves at the table loads) and
+``CORNER_ellipse.png`` (combined slip inside the friction ellipse) per corner; with ``--all``
+also the aero rig (``aero_coefficients.png``, ``aero_forces.png``) and the suspension rig
+(``suspension_ride_heights.png``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from racesim.chassis import CORNERS
+
+NAME = "tyre-rig"
+HELP = "plot tyre force curves and friction ellipses of a car (--all: aero and suspension rigs too)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("car", help="car YAML file")
+    parser.add_argument("--out", required=True, help="folder for the PNG files")
+    parser.add_argument("--corner", action="append", choices=CORNERS, help="corner(s) to plot (default: all four)")
+    parser.add_argument("--all", action="store_true", help="also run the aero and suspension rigs")
+
+
+def run(args: argparse.Namespace) -> int:
+    from racesim.car import load_car
+    from racesim.rigs import aero_rig, suspension_rig, tyre_rig
+
+    car = load_car(args.car)
+    out = Path(args.out)
+    paths = []
+    for corner in args.corner or CORNERS:
+        paths += tyre_rig.plot(car.tyres[corner], out, name=corner)
+    if args.all:
+        if car.aero is not None:
+            paths += aero_rig.plot(car.aero, out)
+        paths += suspension_rig.plot(car.suspension, car.chassis, out)
+    for p in paths:
+        print(f"wrote {p}")
+    return 0
