@@ -23,6 +23,10 @@ chassis:
   h: 0.396
   w_f: 0.778
   w_r: 0.783
+  # The driver (M minus the set-up corner masses, 77.11 kg) sits in a left-offset seat: our choice,
+  # the paper does not say. Position relative to the reference point of a, b, w_f, w_r.
+  driver_x: -0.25
+  driver_y: -0.30
   p1: [0.834898, 0.697738, 0.10033]
   p2: [0.83439, -0.6971792, 0.08382]
   p3: [-0.8127492, 0.6975856, 0.16637]

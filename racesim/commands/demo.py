@@ -1,7 +1,8 @@
 """``racesim demo SCENARIO --out DIR``: the project's main job on a scenario (what ``make demo`` runs).
 
 It grows as capabilities land: today it validates the scenario, prints the car's static
-set-up and writes ``setup.json``.
+set-up and the track's figures, writes ``setup.json`` and a rerun recording
+``recording.rrd`` of the 3D track surface (coloured by camber, boundaries and centre line).
 """
 
 from __future__ import annotations
@@ -30,4 +31,18 @@ def run(args: argparse.Namespace) -> int:
     _print_text(summary)
     atomic_write_text(out / "setup.json", json.dumps(summary, indent=2) + "\n")
     print(f"wrote {out / 'setup.json'}")
+    _record_track(args.scenario, out)
     return 0
+
+
+def _record_track(scenario_path: str, out: Path) -> None:
+    from racesim.recording import Recording
+    from racesim.scenario import load_scenario
+    from racesim.surfaces.mesh import track_mesh
+
+    sc = load_scenario(scenario_path)
+    surface = sc.track().surface(sc.surface, direction=sc.direction)
+    mesh = track_mesh(surface)
+    with Recording(out / "recording.rrd", recording_name=sc.name, world_z_down=False) as rec:
+        rec.log_track(mesh, colour_by="camber")
+    print(f"wrote {out / 'recording.rrd'} (track mesh, {len(mesh.vertices)} vertices; open with: racesim view)")
