@@ -47,6 +47,15 @@ class PowerLimitedParams:
     p_max: float = quantity("W", "maximum engine power P_max", default=410.135e3, lower=0.0, lower_open=True)
     brake_balance: float = quantity("-", "brake balance B_bal (55)", default=0.45, lower=0.0, upper=1.0)
     k_diff: float = quantity("N m s", "differential stiffness K_diff", default=2.5e4, lower=0.0)
+    brake_balance_tolerance: float = quantity(
+        "N m",
+        "half-width of the band around (55): the equality is imposed as |residual| <= this, because the "
+        "residual is identically zero (no gradient) whenever nobody brakes, which an equality constraint "
+        "cannot have (it breaks the NLP's constraint qualification)",
+        default=5.0,
+        lower=0.0,
+        lower_open=True,
+    )
     smooth_torque: float = quantity(
         "N m", "smoothing width eps of min(., 0) in (55)", default=1.0, lower=0.0, lower_open=True
     )
@@ -105,11 +114,14 @@ class PowerLimited(Powertrain):
             ),
             PathConstraint(
                 "brake_balance",
-                p.brake_balance * soft_negative_part(t_front, eps)
-                - (1 - p.brake_balance) * soft_negative_part(t_rear, eps),
-                0.0,
-                0.0,
-                1e3,
+                (
+                    p.brake_balance * soft_negative_part(t_front, eps)
+                    - (1 - p.brake_balance) * soft_negative_part(t_rear, eps)
+                )
+                / p.brake_balance_tolerance,
+                -1.0,
+                1.0,
+                1.0,
             ),
             PathConstraint("front_right_brake_only", w["torque_fr"], -float("inf"), 0.0, 1e3),
             PathConstraint("front_left_brake_only", w["torque_fl"], -float("inf"), 0.0, 1e3),

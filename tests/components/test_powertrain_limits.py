@@ -66,12 +66,14 @@ def test_brake_balance_55_front_when_braking_and_inactive_when_driving():
     total = -4000.0  # N m of braking torque
     front, rear = (1 - b) * total, b * total  # read literally, (55) puts 1 - B_bal = 55 % on the front
     fx = [front / 2 / RADII[0], front / 2 / RADII[1], rear / 2 / RADII[2], rear / 2 / RADII[3]]
+    tol = PT.params.brake_balance_tolerance  # (55) is imposed as |residual| / tol <= 1
     v = _values(_wheels(fx))
-    assert v["brake_balance"][0] == pytest.approx(0.5 * PT.params.smooth_torque * (2 * b - 1))  # eps/2 offsets
+    assert v["brake_balance"][0] == pytest.approx(0.5 * PT.params.smooth_torque * (2 * b - 1) / tol)  # eps/2 offsets
+    assert _ok(v["brake_balance"])
     assert _ok(v["front_right_brake_only"]) and _ok(v["front_left_brake_only"])
     # too much front braking: residual negative; too much rear: positive
-    assert _values(_wheels([2 * fx[0], 2 * fx[1], fx[2], fx[3]]))["brake_balance"][0] < -100.0
-    assert _values(_wheels([fx[0], fx[1], 2 * fx[2], 2 * fx[3]]))["brake_balance"][0] > 100.0
+    assert _values(_wheels([2 * fx[0], 2 * fx[1], fx[2], fx[3]]))["brake_balance"][0] < -100.0 / tol
+    assert _values(_wheels([fx[0], fx[1], 2 * fx[2], 2 * fx[3]]))["brake_balance"][0] > 100.0 / tol
     # driving on the rear, fronts free-rolling: both min(., 0) vanish exactly, any traction is allowed
     for drive in (1e-3, 0.3, 3000.0):
         assert _values(_wheels([0.0, 0.0, drive, drive]))["brake_balance"][0] == 0.0

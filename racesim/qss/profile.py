@@ -1,0 +1,133 @@
+"""Quasi-steady-state lap: the g-g-v envelope of the full model, queried along a line.
+
+1. Apex speed ``u_max(s)``: the largest steady speed at each station (banking, camber, aero and
+   load transfer all in, since the steady states are the model's own equations).
+2. Forward pass: ``d(u^2)/ds = 2 a_max(s, u) u / s_dot``, capped by ``u_max``, where ``a_max`` is
+   the largest steady acceleration the car can hold at that station and speed (one small
+   steady-state solve per step); two laps so the profile is periodic.
+3. Backward pass with the most negative acceleration ``a_min(s, u)``; the profile is the
+   minimum of the two passes.
+4. Lap time ``∮ ds / s_dot`` and the steady states along the profile (the initial guess of the
+   optimal-control solve).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import attrs
+import numpy as np
+
+from racesim.qss.envelope import SteadyStates
+
+
+@attrs.frozen
+class QSSResult:
+    s: np.ndarray
+    n: np.ndarray
+    speed: np.ndarray
+    apex_speed: np.ndarray
+    ax: np.ndarray
+    t: np.ndarray
+    lap_time_s: float
+    states: dict[str, np.ndarray]
+    wall_s: float
+    converged: bool
+    failed_stations: int = 0
+
+
+class _Envelope:
+    """``a_max(i, u)`` / ``a_min(i, u)`` by steady-state solves (kinematic guess, then the apex state)."""
+
+    def __init__(self, ss: SteadyStates, apex: dict[str, Any]) -> None:
+        self.ss = ss
+        self.apex_w = apex["w"]
+        self.u_max = apex["speed"]
+        self.failures = 0
+        self.previous: dict[bool, np.ndarray] = {}
+
+    def __call__(self, i: int, u: float, maximise: bool) -> tuple[float, np.ndarray]:
+        r = self.ss.solve_station(i, speed=u, maximise=maximise)  # from the kinematic guess
+        if not r["success"] and maximise in self.previous:  # from the last station of this pass
+            r = self.ss.solve_station(i, speed=u, maximise=maximise, guess=self.previous[maximise])
+        if not r["success"]:
+            guess = self.apex_w[:, i].copy()
+            guess[0] *= u / self.u_max[i]
+            r = self.ss.solve_station(i, speed=u, maximise=maximise, guess=guess)
+        if not r["success"]:
+            self.failures += 1
+            return (0.0, self.apex_w[:, i])  # hold the speed: never a wild step from a failed solve
+        self.previous[maximise] = r["w"]
+        return (r["y"], r["w"])
+
+
+def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> tuple[np.ndarray, np.ndarray, list]:
+    N = len(u_max)
+    u = np.empty(N)
+    acc = np.zeros(N)
+    states: list = [None] * N
+    order = list(range(N)) * 2 if forward else list(range(N - 1, -1, -1)) * 2
+    start = int(np.argmin(u_max))  # start where the speed is surely the apex limit
+    k0 = order.index(start)
+    order = order[k0:] + order[:k0]
+    cur = u_max[start]
+    prev = None
+    for i in order:
+        if prev is not None:
+            a, w = env(prev, cur, forward)
+            acc[prev] = a
+            states[prev] = w
+            step = ds[prev] if forward else ds[i]
+            nxt2 = cur * cur + 2.0 * a * step * (1.0 if forward else -1.0)
+            cur = min(u_max[i], float(np.sqrt(max(nxt2, 1.0))))
+        u[i] = cur
+        prev = i
+    return u, acc, states
+
+
+def solve_qss(model: Any, *, step: float = 10.0, n_line: Any = None) -> QSSResult:
+    """The quasi-steady lap of ``model`` along a line (default the centre line), every ``step`` metres."""
+    t0 = time.perf_counter()
+    L = float(model.surface.length)
+    N = max(round(L / step), 8)
+    s = np.linspace(0.0, L, N, endpoint=False)
+    n = np.zeros(N) if n_line is None else np.asarray(n_line(s) if callable(n_line) else n_line, dtype=float)
+    ss = SteadyStates(model, s, n)
+    apex = ss.apex_speed()
+    u_max = apex["speed"]
+    env = _Envelope(ss, apex)
+    ds = np.diff(np.append(s, L))
+    u_fwd, a_fwd, w_fwd = _pass(ds, u_max, env, forward=True)
+    u_bwd, a_bwd, w_bwd = _pass(ds, u_max, env, forward=False)
+    speed = np.minimum(u_fwd, u_bwd)
+    ax = np.where(u_fwd <= u_bwd, a_fwd, a_bwd)
+    W = np.empty_like(apex["w"])
+    for i in range(N):
+        src = w_fwd[i] if u_fwd[i] <= u_bwd[i] else w_bwd[i]
+        W[:, i] = src if src is not None else apex["w"][:, i]
+    states = ss.unpack(W)
+    s_dot = np.array(
+        [
+            float(ss.station(W[:, i], speed[i], 0.0, n[i], ss.dn_ds[i], ss.q[:, i], model.parameters)[2])
+            for i in range(N)
+        ]
+    )
+    dt = ds * 0.5 * (1 / s_dot + 1 / np.roll(s_dot, -1))
+    t = np.concatenate([[0.0], np.cumsum(dt)[:-1]])
+    states["u"] = speed
+    states["n"] = n
+    failed = int((~apex["station_success"]).sum()) + env.failures
+    return QSSResult(
+        s=s,
+        n=n,
+        speed=speed,
+        apex_speed=u_max,
+        ax=ax,
+        t=t,
+        lap_time_s=float(np.sum(dt)),
+        states=states,
+        wall_s=time.perf_counter() - t0,
+        converged=failed == 0,
+        failed_stations=failed,
+    )

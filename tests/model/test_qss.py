@@ -1,0 +1,60 @@
+"""Quasi-steady-state solver: steady limits that must come out of the full model."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from racesim.car import load_car
+from racesim.model import CarOnTrack
+from racesim.qss.envelope import SteadyStates
+from racesim.qss.profile import solve_qss
+from tests.model.test_car_on_track import ring
+
+CAR = Path(__file__).resolve().parents[2] / "cars" / "nascar_cup.yaml"
+
+
+@pytest.fixture(scope="module")
+def car():
+    return load_car(CAR)
+
+
+def test_top_speed_is_where_power_meets_drag(car):
+    """On an (almost) straight level road the steady top speed solves P_max = F_drag(v) v."""
+    model = CarOnTrack(car, ring(50_000.0, 0.0, n=16))
+    ss = SteadyStates(model, np.array([100.0]))
+    apex = ss.apex_speed()
+    assert apex["success"]
+    v = apex["speed"][0]
+    w = apex["w"][:, 0]
+    x = np.zeros(len(model.states))
+    x[model.states.index["u"]] = v
+    for k, name in enumerate(["v", "chi", "omega_z", "delta", "kappa_fr", "kappa_fl", "kappa_rr", "kappa_rl"]):
+        x[model.states.index[name]] = w[k]
+    out = dict(
+        zip(
+            model.output_names,
+            np.array(model.outputs_fn(x, w[8:], np.zeros(5), *np.split(ss.q[:, 0], 2), model.parameters)).ravel(),
+        )
+    )
+    p_max = car.powertrain.params.p_max
+    assert out["engine_power"] == pytest.approx(p_max, rel=1e-4)
+    assert p_max / v == pytest.approx(out["drag"], rel=5e-3)
+    assert 80.0 < v < 110.0
+
+
+def test_banked_ring_profile_is_steady_and_above_neutral_speed(car):
+    """On a constant banked ring the QSS speed is constant, the apex limit everywhere, above sqrt(g R tan b)."""
+    R, beta = 250.0, math.radians(24.0)
+    model = CarOnTrack(car, ring(R, beta, n=32))
+    res = solve_qss(model, step=2 * math.pi * R / 24)
+    assert res.converged
+    assert np.ptp(res.speed) < 1e-3 * res.speed.mean()
+    assert res.speed == pytest.approx(res.apex_speed, rel=1e-6)
+    neutral = math.sqrt(car.chassis.g * R * math.tan(beta))
+    assert res.speed.mean() > 1.2 * neutral
+    # lap time is the path integral of 1 / s_dot (s_dot = u cos(chi) - v sin(chi) on the centre line)
+    assert res.lap_time_s == pytest.approx(2 * math.pi * R / res.speed.mean(), rel=2e-2)
