@@ -1,0 +1,72 @@
+"""Tables drivers look things up in: linear interpolation in CasADi (works on floats and MX).
+
+:class:`Table` interpolates ``values(x)`` linearly and holds the end values outside the grid (time
+series); :class:`PeriodicTable` wraps ``x`` into one lap ``[0, L)`` first (distance-indexed data).
+Both return the same numbers for floats and inside a compiled step.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from racesim.errors import ConfigError
+
+
+def _grid(x: Any, values: Any, name: str) -> tuple[np.ndarray, np.ndarray]:
+    x = np.asarray(x, float).ravel()
+    v = np.asarray(values, float).ravel()
+    if len(x) != len(v) or len(x) < 2:
+        raise ConfigError(f"{name}: need two or more points and as many values as abscissae", found=(len(x), len(v)))
+    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(v)):
+        raise ConfigError(f"{name}: values must be finite numbers")
+    if np.any(np.diff(x) <= 0):
+        raise ConfigError(f"{name}: abscissae must be strictly increasing")
+    return x, v
+
+
+class Table:
+    """Linear interpolation with end values held; ``table(x)`` for a float or an MX/SX-free MX ``x``."""
+
+    def __init__(self, x: Any, values: Any, name: str = "table") -> None:
+        x, v = _grid(x, values, name)
+        self.x, self.values = x, v
+        self._fn = ca.interpolant(name, "linear", [list(x)], list(v))
+        self.lo, self.hi = float(x[0]), float(x[-1])
+
+    def __call__(self, x: Any) -> Any:
+        xc = ca.fmin(ca.fmax(x, self.lo), self.hi)
+        out = self._fn(xc)
+        return float(out) if isinstance(out, ca.DM) else out
+
+
+class PeriodicTable:
+    """Linear interpolation over one lap of length ``L``, periodic in ``s``."""
+
+    def __init__(self, s: Any, values: Any, length: float, name: str = "lap_table") -> None:
+        s, v = _grid(s, values, name)
+        s_w = np.mod(s, length)
+        order = np.argsort(s_w, kind="stable")
+        s_w, v = s_w[order], v[order]
+        keep = np.r_[True, np.diff(s_w) > 1e-9]
+        s_w, v = s_w[keep], v[keep]
+        self.length = float(length)
+        # pad one period either side so every wrapped s in [0, L) sits inside the grid
+        xs = np.r_[s_w[-1] - length, s_w, s_w[0] + length]
+        vs = np.r_[v[-1], v, v[0]]
+        self.s, self.values = s_w, v
+        self._fn = ca.interpolant(name, "linear", [list(xs)], list(vs))
+
+    def __call__(self, s: Any) -> Any:
+        sw = s - self.length * ca.floor(s / self.length)
+        out = self._fn(sw)
+        return float(out) if isinstance(out, ca.DM) else out
+
+    def derivative(self, name: str = "lap_table_rate") -> PeriodicTable:
+        """Table of ``d values / ds`` by central differences on the (periodic) grid."""
+        s, v, L = self.s, self.values, self.length
+        sp, vp = np.r_[s[1:], s[0] + L], np.r_[v[1:], v[0]]
+        sm, vm = np.r_[s[-1] - L, s[:-1]], np.r_[v[-1], v[:-1]]
+        return PeriodicTable(s, (vp - vm) / (sp - sm), L, name)

@@ -1,0 +1,97 @@
+"""Options of the ``simulation:`` and ``driver:`` scenario sections (validated, with units)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import attrs
+
+from racesim import params as _params
+from racesim.errors import ConfigError
+from racesim.params import quantity
+
+EVENTS = ("lap_complete", "off_track", "loss_of_control", "tyre_lift", "solver_failure")
+METHODS = ("rk4", "idas")
+
+
+@attrs.frozen
+class SimulationOptions:
+    """Time-stepper options (``simulation:`` section)."""
+
+    step: float = quantity("s", "fixed time step (rk4) or driver sample time (idas)", default=0.005, lower=1e-5)
+    method: str = "rk4"
+    newton_iterations: float = quantity("-", "Newton iterations on the loads per stage", default=2, lower=1, upper=20)
+    laps: float = quantity("-", "laps to run", default=1, lower=0, upper=1000)
+    max_time: float = quantity("s", "stop after this much simulated time", default=600.0, lower=0.0)
+    chunk_time: float = quantity("s", "simulated time per compiled call (compiled drivers)", default=0.5, lower=1e-3)
+    output_interval: float = quantity("s", "trajectory row spacing (0: every step)", default=0.01, lower=0.0)
+    progress_interval: float = quantity("s", "simulated time between progress lines", default=5.0, lower=0.0)
+    start_speed: float = quantity("m/s", "initial forward speed u", default=40.0, lower=1.0)
+    start_s: float = quantity("m", "initial distance s", default=0.0)
+    start_n: float = quantity("m", "initial lateral position n", default=0.0)
+    sideslip_limit: float = quantity("rad", "loss of control beyond this |side-slip|", default=0.25, angle=True)
+    lift_load: float = quantity("N", "a tyre lifts when its load magnitude falls below this", default=0.0, lower=0.0)
+    off_track_margin: float = quantity("m", "a wheel is off when beyond the edge by more than this", default=0.0)
+    stop_on: tuple[str, ...] = ("off_track", "loss_of_control", "solver_failure")
+    jit: bool = True
+    idas_tolerance: float = quantity("-", "IDAS relative and absolute tolerance", default=1e-8, lower=1e-14)
+
+    def __attrs_post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}")
+        bad = [e for e in self.stop_on if e not in EVENTS]
+        if bad:
+            raise ValueError(f"unknown event {bad[0]!r} in stop_on")
+
+
+def load_simulation(data: Any, file: str | None = None, key: str = "simulation") -> SimulationOptions:
+    """Validate a ``simulation:`` mapping (ConfigError naming the key path)."""
+    if not isinstance(data, dict):
+        raise ConfigError("wrong type", file=file, key=key, expected="a mapping", found=data)
+    plain = {k: v for k, v in data.items() if k not in ("method", "stop_on", "jit")}
+    opts = _params.from_mapping(SimulationOptions, plain, file=file, key=key)
+    extra: dict[str, Any] = {}
+    if "method" in data:
+        if data["method"] not in METHODS:
+            raise ConfigError(
+                "bad value", file=file, key=f"{key}.method", expected=" or ".join(METHODS), found=data["method"]
+            )
+        extra["method"] = data["method"]
+    if "stop_on" in data:
+        value = data["stop_on"]
+        if not isinstance(value, list) or any(v not in EVENTS for v in value):
+            raise ConfigError(
+                "bad value", file=file, key=f"{key}.stop_on", expected="a list of: " + ", ".join(EVENTS), found=value
+            )
+        extra["stop_on"] = tuple(value)
+    if "jit" in data:
+        if not isinstance(data["jit"], bool):
+            raise ConfigError("wrong type", file=file, key=f"{key}.jit", expected="true or false", found=data["jit"])
+        extra["jit"] = data["jit"]
+    return attrs.evolve(opts, **extra)
+
+
+load_simulation.options_class = SimulationOptions  # type: ignore[attr-defined]
+
+
+def load_driver_section(data: Any, file: str | None = None, key: str = "driver") -> dict[str, Any]:
+    """Check a ``driver:`` mapping's shape (``model`` a string); the driver class validates the rest."""
+    if not isinstance(data, dict):
+        raise ConfigError("wrong type", file=file, key=key, expected="a mapping with 'model'", found=data)
+    if "model" in data and not isinstance(data["model"], str):
+        raise ConfigError(
+            "wrong type",
+            file=file,
+            key=f"{key}.model",
+            expected="a registry key or 'module:Class'",
+            found=data["model"],
+        )
+    return {**data, "_file": file}
+
+
+def register_sections() -> None:
+    """Add the loaders to :data:`racesim.scenario.SECTIONS` (idempotent)."""
+    from racesim.scenario import SECTIONS
+
+    SECTIONS.setdefault("simulation", load_simulation)
+    SECTIONS.setdefault("driver", load_driver_section)

@@ -1,0 +1,49 @@
+"""Run outputs: ``trajectory.csv`` (rows of the run plus the 3D position) and ``summary.json``, atomic."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from racesim.csvio import format_csv
+from racesim.yamlio import atomic_write_text
+
+
+def trajectory_table(result: Any, surface: Any) -> tuple[list[str], np.ndarray]:
+    """Columns and data: the recorded rows with ``distance`` (= s) and ``x, y, z`` (inertial, z down, m)."""
+    cols = list(result.columns)
+    data = result.data
+    if len(data):
+        pos = surface.position(data[:, cols.index("s")], data[:, cols.index("n")])
+    else:
+        pos = np.zeros((0, 3))
+    header = [*cols, "distance", "x", "y", "z"]
+    return header, np.column_stack([data, data[:, cols.index("s")], pos]) if len(data) else np.zeros((0, len(header)))
+
+
+def summary(result: Any, **extra: Any) -> dict[str, Any]:
+    return {
+        "complete": result.complete,
+        "stop_reason": result.stop_reason,
+        "lap_time_s": result.lap_times,
+        "events": [e.to_mapping() for e in result.events],
+        "simulated_time_s": result.sim_time,
+        "wall_s": result.wall_s,
+        "real_time_factor": result.real_time_factor,
+        **extra,
+    }
+
+
+def write_run(out: Path, result: Any, surface: Any, **extra: Any) -> dict[str, Any]:
+    """Write ``trajectory.csv`` and ``summary.json`` into ``out``; returns the summary."""
+    header, data = trajectory_table(result, surface)
+    comments = ["racesim forward simulation; SI units; x, y, z inertial with z down; fz negative in contact"]
+    if not result.complete:
+        comments.append("INCOMPLETE: the run was interrupted")
+    atomic_write_text(Path(out) / "trajectory.csv", format_csv(header, data, comments))
+    summ = summary(result, **extra)
+    atomic_write_text(Path(out) / "summary.json", json.dumps(summ, indent=2) + "\n")
+    return summ

@@ -1,0 +1,251 @@
+"""Forward simulation checks that can fail: laps against speed profiles, events, integrator order,
+fixed vs variable step, the distance-domain form, replay, actuator constraints, CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from racesim import registry
+from racesim.car import load_car
+from racesim.drivers.base import Driver
+from racesim.drivers.open_loop import OpenLoop
+from racesim.drivers.path_following import PathFollowing, PathFollowingParams
+from racesim.drivers.replay import Replay
+from racesim.model import CarOnTrack
+from racesim.sim.options import SimulationOptions
+from racesim.sim.output import write_run
+from racesim.sim.simulator import Simulator
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests" / "model"))
+from test_car_on_track import ring  # noqa: E402
+
+R, BANK = 250.0, math.radians(24.0)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return CarOnTrack(load_car(ROOT / "cars" / "nascar_cup.yaml"), ring(R, BANK))
+
+
+def vm(**kw) -> SimulationOptions:
+    return SimulationOptions(jit=False, progress_interval=0.0, **kw)
+
+
+def profile(L: float) -> tuple[np.ndarray, np.ndarray]:
+    s = np.linspace(0, L, 200, endpoint=False)
+    return s, 44.0 + 3.0 * np.sin(4 * math.pi * s / L)
+
+
+@pytest.fixture(scope="module")
+def pf_run(model):
+    L = model.surface.length
+    s, v = profile(L)
+    drv = PathFollowing(PathFollowingParams(), speed_profile=(s, v))
+    res = Simulator(model, drv, vm(start_speed=float(v[0]), laps=1, max_time=60.0, output_interval=0.0)).run()
+    return res, s, v
+
+
+def test_path_following_lap_matches_speed_profile(pf_run, model):
+    """Lap time = closed integral of ds / v(s) (the profile's own lap time) within 1 %, n near 0."""
+    res, s, v = pf_run
+    L = model.surface.length
+    expected = np.trapezoid(1.0 / np.r_[v, v[0]], np.r_[s, L])
+    assert res.stop_reason == "laps_complete"
+    assert len(res.lap_times) == 1
+    assert res.lap_times[0] == pytest.approx(expected, rel=0.01)
+    assert np.max(np.abs(res.column("n"))) < 0.2
+    u_err = res.column("u") - np.interp(np.mod(res.column("s"), L), np.r_[s, L], np.r_[v, v[0]])
+    assert np.max(np.abs(u_err[len(u_err) // 10 :])) < 1.0
+    assert res.column("newton_residual").max() < 1e-8
+    # power limit held by the pedal map (u (F_rrx + F_rlx) <= P_max), within the tracker's lag
+    assert res.column("power").min() > -0.02 * model.car.powertrain.params.p_max
+
+
+def test_constant_speed_ring_lap_equals_length_over_speed(model):
+    v = 46.0
+    drv = PathFollowing(PathFollowingParams(speed=v))
+    res = Simulator(model, drv, vm(start_speed=v, laps=1, max_time=60.0, step=0.01)).run()
+    assert res.lap_times[0] == pytest.approx(model.surface.length / v, rel=0.01)
+    assert np.max(np.abs(res.column("n"))) < 0.1
+
+
+def test_too_fast_reference_gives_an_event_not_a_crash(model):
+    """Start at 60 m/s and chase 100 m/s on the 250 m banked ring: beyond the grip, the car lets go."""
+    drv = PathFollowing(PathFollowingParams(speed=100.0))
+    res = Simulator(model, drv, vm(start_speed=60.0, laps=1, max_time=20.0)).run()
+    assert res.stop_reason in ("off_track", "loss_of_control")
+    kinds = {e.kind for e in res.events}
+    assert kinds & {"off_track", "loss_of_control"}
+    assert res.sim_time < 20.0
+
+
+class Coast(Driver):
+    """A user's driver written in plain Python (not compiled): fixed steer, slips held at zero."""
+
+    longitudinal = "slips"
+
+    def targets(self, t, state, outputs):
+        return {"steer": -0.012, "kappa_fr": 0.0, "kappa_fl": 0.0, "kappa_rr": 0.0, "kappa_rl": 0.0}
+
+
+def coast_x0(model) -> np.ndarray:
+    x = np.zeros(len(model.sim_states))
+    idx = model.sim_states.index
+    x[idx["u"]], x[idx["v"]], x[idx["omega_z"]], x[idx["delta"]] = 40.0, 0.3, -0.12, -0.012
+    return x
+
+
+def test_user_subclass_registers_and_rk4_converges_at_fourth_order(model):
+    """With the controls identically zero the step is pure RK4: halving h divides the error by ~16."""
+    registry.register("drivers", "coast_test", Coast)
+    cls = registry.resolve("drivers", "coast_test")
+    finals = {}
+    for h in (0.02, 0.01, 0.005):
+        res = Simulator(model, cls(), vm(step=h, max_time=1.0, laps=0, stop_on=())).run(x0=coast_x0(model))
+        assert res.column("delta_acc").max() == 0.0
+        finals[h] = res.final_state
+    e1 = np.linalg.norm(finals[0.02] - finals[0.005])
+    e2 = np.linalg.norm(finals[0.01] - finals[0.005])
+    ratio = (e1 - e2) / e2  # (e(h) - e(h/2)) / e(h/2) with e(h) = |x_h - x_ref|, ~ 2^4 - 1 ... 16 - 1
+    assert 8.0 < ratio < 25.0
+
+
+def test_fixed_and_variable_step_agree(model):
+    rk = Simulator(model, Coast(), vm(step=0.005, max_time=1.0, laps=0, stop_on=())).run(x0=coast_x0(model))
+    ida = Simulator(model, Coast(), vm(step=0.05, max_time=1.0, laps=0, method="idas", stop_on=())).run(
+        x0=coast_x0(model)
+    )
+    scale = np.maximum(np.abs(rk.final_state), 1e-2)
+    assert np.max(np.abs(rk.final_state - ida.final_state) / scale) < 1e-5
+
+
+def _distance_residual(model, h: float) -> float:
+    res = Simulator(model, Coast(), vm(step=h, max_time=0.5, laps=0, output_interval=0.0, stop_on=())).run(
+        x0=coast_x0(model)
+    )
+    names = model.states.names
+    X = np.column_stack([res.column(n) if n != "t" else res.column("time") for n in names])
+    s = res.column("s")
+    Z = np.column_stack([res.column(f"fz_{c}") for c in ("fr", "fl", "rr", "rl")])
+    U = np.column_stack([res.column(n) for n in model.controls.names])
+    worst = 0.0
+    for k in range(1, len(s) - 1):
+        xp = (X[k + 1] - X[k - 1]) / (s[k + 1] - s[k - 1])
+        q = model.local_data(np.array([s[k]]))
+        r = np.asarray(model.dae_fn(X[k], xp, Z[k], U[k], q, model.parameters)).ravel()
+        worst = max(worst, float(np.max(np.abs(r) / model.residual_nominal)))
+    return worst
+
+
+def test_time_and_distance_domain_forms_agree(model):
+    """x'(s) by central differences of a time-domain run satisfies the distance-domain residual (dae_fn):
+    what is left is the difference quotient's O(h^2) error, so halving h divides it by ~4."""
+    coarse, fine = _distance_residual(model, 0.01), _distance_residual(model, 0.005)
+    assert fine < 3e-3
+    assert 3.5 < coarse / fine < 4.5
+
+
+def test_replay_reproduces_a_path_following_lap(pf_run, model, tmp_path):
+    res, _, _ = pf_run
+    write_run(tmp_path, res, model.surface)
+    drv = Replay.from_csv(tmp_path / "trajectory.csv")
+    rep = Simulator(model, drv, vm(start_speed=float(res.column("u")[0]), laps=1, max_time=60.0)).run()
+    assert rep.stop_reason == "laps_complete"
+    assert rep.lap_times[0] == pytest.approx(res.lap_times[0], rel=0.01)
+    assert np.max(np.abs(rep.column("n"))) < 0.5
+
+
+def test_open_loop_braking_holds_brake_balance_and_differential(model):
+    """Brake balance (55): the front carries 1 - B_bal of the braking torque; the locked differential
+    keeps the rear wheel spins equal to within the differential's compliance."""
+    drv = OpenLoop({"time": [0.0, 0.2, 2.0], "steer": [0.0, 0.0, 0.0], "brake": [0.0, 0.4, 0.4]})
+    res = Simulator(model, drv, vm(start_speed=45.0, max_time=2.0, laps=0)).run()
+    late = res.column("time") > 1.0
+    tq = {c: res.column(f"torque_{c}")[late] for c in ("fr", "fl", "rr", "rl")}
+    front, rear = tq["fr"] + tq["fl"], tq["rr"] + tq["rl"]
+    bb = model.car.powertrain.params.brake_balance
+    assert np.all(front < 0) and np.all(rear < 0)
+    assert np.mean(front / (front + rear)) == pytest.approx(1 - bb, abs=0.02)
+    diff = res.column("differential")[late]
+    assert np.max(np.abs(diff)) < 0.05 * np.max(np.abs(rear))
+    assert res.column("u")[-1] < 45.0 - 5.0  # it did brake
+
+
+def _scenario(tmp_path: Path, sim: str) -> Path:
+    p = tmp_path / "sc.yaml"
+    p.write_text(
+        f"schema_version: 1\ncar: {ROOT / 'cars/nascar_cup.yaml'}\ntrack: {ROOT / 'tracks/darlington.yaml'}\n"
+        f"surface: flat\nsimulation: {sim}\ndriver: {{model: path_following, speed: 40}}\n"
+    )
+    return p
+
+
+def test_cli_writes_summary_and_trajectory(tmp_path):
+    sc = _scenario(tmp_path, "{max_time: 1.0, laps: 0, jit: false, start_speed: 40}")
+    out = tmp_path / "out"
+    r = subprocess.run(
+        [sys.executable, "-m", "racesim.cli", "simulate", str(sc), "--out", str(out)], capture_output=True, text=True
+    )
+    assert r.returncode == 0, r.stderr
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["complete"] is True and summ["simulated_time_s"] == pytest.approx(1.0, abs=0.01)
+    head = next(ln for ln in (out / "trajectory.csv").read_text().splitlines() if not ln.startswith("#")).split(",")
+    for col in ("time", "distance", "u", "n", "fz_fr", "fx_rr", "x", "y", "z"):
+        assert col in head
+
+
+def test_cli_bad_simulation_section_exits_2(tmp_path):
+    sc = _scenario(tmp_path, "{method: euler}")
+    r = subprocess.run(
+        [sys.executable, "-m", "racesim.cli", "simulate", str(sc), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2
+    assert "simulation.method" in r.stderr
+
+
+def test_cli_sigterm_writes_partial_trajectory(tmp_path):
+    import signal
+    import time
+
+    sc = _scenario(tmp_path, "{max_time: 500.0, laps: 0, jit: false, start_speed: 40, progress_interval: 0.5}")
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "racesim.cli", "simulate", str(sc), "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    line = proc.stdout.readline()  # header printed once the model is built
+    assert "simulate" in line
+    proc.stdout.readline()  # first progress line: stepping
+    time.sleep(0.3)
+    t0 = time.time()
+    proc.send_signal(signal.SIGTERM)
+    rc = proc.wait(timeout=30)
+    assert time.time() - t0 < 5.0
+    assert rc == 130
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["complete"] is False
+    assert "INCOMPLETE" in (out / "trajectory.csv").read_text().splitlines()[1]
+
+
+def test_symbolic_and_python_driver_paths_agree(model):
+    """The compiled (symbolic) driver and the same driver called from Python give the same run."""
+
+    class PyPF(PathFollowing):
+        symbolic = False
+
+    a = Simulator(model, PathFollowing(PathFollowingParams(speed=44.0)), vm(start_speed=44.0, max_time=0.5, laps=0))
+    b = Simulator(model, PyPF(PathFollowingParams(speed=44.0)), vm(start_speed=44.0, max_time=0.5, laps=0))
+    xa, xb = a.run().final_state, b.run().final_state
+    assert np.allclose(xa, xb, rtol=1e-9, atol=1e-9)
