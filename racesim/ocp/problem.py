@@ -52,6 +52,8 @@ class LapProblem:
     #: (x, z, u, q, p) -> named outputs (for solution files and plots)
     outputs: ca.Function | None = None
     output_names: tuple[str, ...] = ()
+    #: scale of the cost J (the NLP minimises J / cost_nominal; e.g. a reference lap time)
+    cost_nominal: float = 1.0
 
     @property
     def nx(self) -> int:

@@ -1,0 +1,207 @@
+"""Built-in optimal-control backend ``casadi_lgr``: LGR collocation, CasADi, IPOPT + MUMPS.
+
+Usage::
+
+    backend = CasadiLGR(problem, transcription=Radau(degree=3, intervals=500),
+                        refinement=MeshRefinement(tol=1e-4), options={"ipopt.max_iter": 500},
+                        progress=print)
+    sol = backend.solve(InitialGuess(s_grid, {"v": v_qss, ...}))
+    sol2 = backend.solve(warm_start=sol, parameters=p_new)   # same NLP, new car data
+
+Constructor switches: ``expand`` (interval function to SX, default True), ``derivatives``
+(``"interval"``: explicit per-interval Jacobian/Hessian scattered into the NLP, default; ``"casadi"``:
+CasADi AD of the mapped graph), ``jit`` (compile the interval functions with gcc, cached by content
+hash in ``$RACESIM_CACHE_DIR/ocp``; about 2.5x faster derivative evaluation, off by default),
+``warm_duals`` (reuse multipliers when warm-starting on the same mesh), ``mesh`` (explicit Mesh,
+e.g. non-uniform or mixed degree, instead of the transcription's uniform one).
+
+Options are CasADi ``nlpsol`` options (IPOPT ones prefixed ``ipopt.``) merged over
+:data:`IPOPT_DEFAULTS`; warm starts add :data:`WARM_START_OPTIONS` (with duals, when the mesh is
+unchanged) or :data:`PRIMAL_START_OPTIONS` (primal only, e.g. after interpolation to a new mesh),
+both overridable by the caller.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+
+from racesim.ocp.backend import OCPBackend
+from racesim.ocp.guess import InitialGuess, guess_on_mesh
+from racesim.ocp.mesh import Mesh, Radau
+from racesim.ocp.problem import LapProblem
+from racesim.ocp.refine import MeshRefinement, interval_errors, refine_mesh
+from racesim.ocp.run import run_nlpsol
+from racesim.ocp.solution import OCPSolution, interpolate
+from racesim.ocp.transcription import LGRTranscription
+
+#: IPOPT defaults: MUMPS, exact Hessian; pivot order 6 (METIS) was 15-25 % faster at >= 1000 intervals
+IPOPT_DEFAULTS: dict[str, Any] = {
+    "ipopt.linear_solver": "mumps",
+    "ipopt.hessian_approximation": "exact",
+    "ipopt.mumps_pivot_order": 6,
+    "ipopt.tol": 1e-8,
+    "ipopt.acceptable_tol": 1e-6,
+    "ipopt.acceptable_iter": 10,
+    "ipopt.max_iter": 3000,
+    "ipopt.print_level": 5,
+    "ipopt.sb": "yes",
+    "print_time": False,
+}
+
+#: warm start with primal and dual values (same mesh)
+WARM_START_OPTIONS: dict[str, Any] = {
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.mu_init": 1e-3,
+    "ipopt.warm_start_bound_push": 1e-6,
+    "ipopt.warm_start_slack_bound_push": 1e-6,
+    "ipopt.warm_start_mult_bound_push": 1e-6,
+}
+
+#: primal-only start from an earlier solution (PERF_NOTES: 0.55-0.65x the cold iterations)
+PRIMAL_START_OPTIONS: dict[str, Any] = {"ipopt.mu_init": 1e-3, "ipopt.bound_push": 1e-6, "ipopt.slack_bound_push": 1e-6}
+
+
+class CasadiLGR(OCPBackend):
+    """LGR collocation of the lap problem solved by a CasADi ``nlpsol`` plug-in (IPOPT by default)."""
+
+    key: ClassVar[str] = "casadi_lgr"
+    #: the nlpsol plug-in; subclasses may use another solver shipped with CasADi
+    nlp_solver: ClassVar[str] = "ipopt"
+
+    def __init__(
+        self,
+        problem: LapProblem,
+        *,
+        transcription: Radau | None = None,
+        refinement: MeshRefinement | None = None,
+        options: Mapping[str, Any] | None = None,
+        progress: Callable[[str], None] | None = None,
+        expand: bool = True,
+        warm_duals: bool = True,
+        mesh: Mesh | None = None,
+        jit: bool = False,
+        derivatives: str = "interval",
+    ) -> None:
+        super().__init__(problem, transcription=transcription, refinement=refinement, options=options,
+                         progress=progress)  # fmt: skip
+        self.expand = expand
+        self.warm_duals = warm_duals
+        self.jit = jit
+        if derivatives not in ("interval", "casadi"):
+            raise ValueError(f"derivatives must be 'interval' or 'casadi', not {derivatives!r}")
+        self.derivatives = derivatives
+        self.mesh = mesh or self.transcription.mesh(problem.length)
+        self._nlp: LGRTranscription | None = None
+        self._solvers: dict[str, Any] = {}
+
+    # ----------------------------------------------------------------- options
+    def default_options(self) -> dict[str, Any]:
+        return dict(IPOPT_DEFAULTS) if self.nlp_solver == "ipopt" else {"print_time": False}
+
+    def warm_options(self, with_duals: bool) -> dict[str, Any]:
+        if self.nlp_solver != "ipopt":
+            return {}
+        return dict(WARM_START_OPTIONS if with_duals else PRIMAL_START_OPTIONS)
+
+    # ----------------------------------------------------------------- build
+    def transcribe(self, mesh: Mesh) -> LGRTranscription:
+        if self._nlp is None or not self._nlp.mesh.same_as(mesh):
+            compiled = self.jit and self.derivatives == "interval" and self.nlp_solver in ("ipopt", "sqpmethod")
+            self._nlp = LGRTranscription(self.problem, mesh, expand=self.expand, compiled=compiled)
+            self._solvers = {}
+            self.mesh = mesh
+        return self._nlp
+
+    def build(self) -> float:
+        return self.transcribe(self.mesh).build_time
+
+    # ----------------------------------------------------------------- solve
+    def solve(
+        self,
+        guess: InitialGuess | None = None,
+        *,
+        warm_start: OCPSolution | None = None,
+        parameters: np.ndarray | None = None,
+    ) -> OCPSolution:
+        p = np.asarray(self.problem.parameters if parameters is None else parameters, dtype=float).reshape(-1)
+        if self.refinement is None:
+            return self._solve_on(self.mesh, guess, warm_start, p)
+        ref = self.refinement
+        mesh = warm_start.mesh if warm_start is not None else self.mesh
+        history: list[dict[str, Any]] = []
+        sol: OCPSolution | None = None
+        for _ in range(ref.max_passes):
+            sol = self._solve_on(mesh, guess if sol is None else None, warm_start if sol is None else sol, p)
+            history.append({"intervals": mesh.intervals, "points": mesh.n_collocation, "J": sol.J,
+                            "iterations": sol.iterations, "mesh_error": sol.mesh_error, "status": sol.status})  # fmt: skip
+            if sol.incomplete or not sol.converged:
+                break
+            new = refine_mesh(mesh, sol.interval_errors, ref)
+            if new is mesh:
+                break
+            mesh = new
+        assert sol is not None
+        sol.history = history
+        return sol
+
+    def _start(self, nlp: LGRTranscription, guess: InitialGuess | None, warm: OCPSolution | None) -> dict[str, Any]:
+        if warm is None:
+            X, U, Z = guess_on_mesh(self.problem, nlp.mesh, guess)
+            return {"x0": nlp.pack(X, U, Z), "options": {}}
+        if warm.mesh.same_as(nlp.mesh) and warm.w is not None:
+            start: dict[str, Any] = {"x0": warm.w}
+            duals = self.warm_duals and warm.lam_g is not None and warm.lam_x is not None
+            if duals:
+                start.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
+            start["options"] = self.warm_options(duals)
+            return start
+        X = interpolate(warm.mesh, warm.x, nlp.s_nodes, on_nodes=True)
+        U = interpolate(warm.mesh, warm.u, nlp.s_col, on_nodes=False) if self.problem.nu else np.zeros((0, nlp.n_col))
+        Z = interpolate(warm.mesh, warm.z, nlp.s_col, on_nodes=False) if self.problem.nz else np.zeros((0, nlp.n_col))
+        for name, value in self.problem.non_periodic.items():
+            X[self.problem.states.index[name], 0] = value
+        return {"x0": nlp.pack(X, U, Z), "options": self.warm_options(False)}
+
+    def _solve_on(self, mesh: Mesh, guess: InitialGuess | None, warm: OCPSolution | None, p: np.ndarray) -> OCPSolution:
+        nlp = self.transcribe(mesh)
+        start = self._start(nlp, guess, warm)
+        options = {**self.default_options(), **start.pop("options"), **self.options}
+        if self.derivatives == "interval":
+            options.update(nlp.derivative_options(self.nlp_solver))
+        args = {"lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg, "p": nlp.parameter_values(p), **start}
+        out = run_nlpsol(self.nlp_solver, nlp.nlp, options, args, violation=nlp.violation, progress=self.progress,
+                         solver_cache=self._solvers)  # fmt: skip
+        w = out["x"]
+        X, U, Z = nlp.unpack(w)
+        g = out.get("g")
+        viol = nlp.violation(w, g) if g is not None else float("nan")
+        errors = None
+        if np.all(np.isfinite(w)):
+            errors = interval_errors(self.problem, mesh, X, U, Z, p,
+                                     newton_iterations=(self.refinement or MeshRefinement()).newton_iterations)  # fmt: skip
+        return OCPSolution(
+            problem=self.problem,
+            mesh=mesh,
+            x=X,
+            u=U,
+            z=Z,
+            J=out["f"] * nlp.cost_nominal,
+            status=out["status"],
+            converged=out["success"],
+            iterations=out["iterations"],
+            build_time=nlp.build_time + out["build_time"],
+            solve_time=out["solve_time"],
+            max_violation=viol,
+            parameters=p,
+            incomplete=out["interrupted"],
+            mesh_error=None if errors is None else float(errors.max()),
+            interval_errors=errors,
+            w=w,
+            lam_x=out.get("lam_x"),
+            lam_g=out.get("lam_g"),
+            backend=self.key,
+            stats={**out["stats"], "log": out["log"]},
+        )

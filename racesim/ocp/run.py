@@ -1,0 +1,200 @@
+"""Running a CasADi ``nlpsol`` with progress lines, last-iterate capture and clean interruption.
+
+- Progress: IPOPT's own iteration table (``iter objective inf_pr inf_du ...``) is captured from the
+  CasADi print stream and each iteration line handed to ``progress`` (a callable taking a str);
+  other solvers get a line made by the iteration callback (iter, objective, inf_pr).
+- Every iteration stores the current primal/dual iterate, so a failed or interrupted solve still
+  returns its last iterate.
+- SIGINT (Ctrl-C) during the solve sets a flag (the handler is installed for the solve only, main
+  thread only); the iteration callback then asks the solver to stop, so it returns within one
+  iteration. A ``KeyboardInterrupt`` raised by ``progress`` is treated the same way.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+_ITER_LINE = re.compile(r"^\s*\d+r?\s+[-+]?\d")
+
+
+class _LineWriter(io.TextIOBase):
+    """A stdout replacement that hands complete lines to a sink."""
+
+    def __init__(self, sink: Callable[[str], None]) -> None:
+        self.sink = sink
+        self.buf = ""
+
+    def write(self, text: str) -> int:
+        self.buf += text
+        while "\n" in self.buf:
+            line, self.buf = self.buf.split("\n", 1)
+            self.sink(line)
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+class IterationRecorder(ca.Callback):
+    """CasADi iteration callback: records the iterate and stops the solver when asked."""
+
+    def __init__(self, nx: int, ng: int, np_: int, *, line: Callable[[int], None] | None) -> None:
+        ca.Callback.__init__(self)
+        self.nx, self.ng, self.np_ = nx, ng, np_
+        self.line = line
+        self.stop = False
+        self.interrupted = False
+        self.count = 0
+        #: last iterate as CasADi DMs (converted to numpy only when used: keeps the callback cheap)
+        self.last: dict[str, Any] = {}
+        self.construct("racesim_iteration", {})
+
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "ret"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        name = ca.nlpsol_out(i)
+        n = {"x": self.nx, "lam_x": self.nx, "g": self.ng, "lam_g": self.ng, "f": 1, "lam_p": self.np_}[name]
+        return ca.Sparsity.dense(n, 1)
+
+    def eval(self, arg: list[Any]) -> list[Any]:
+        names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
+        self.last = dict(zip(names, arg))
+        it = self.count
+        self.count += 1
+        if self.line is not None:
+            try:
+                self.line(it)
+            except KeyboardInterrupt:
+                self.interrupted = True
+        return [1 if (self.stop or self.interrupted) else 0]
+
+
+@contextlib.contextmanager
+def _sigint_sets(flag_holder: IterationRecorder):
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        flag_holder.interrupted = True
+
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def run_nlpsol(
+    plugin: str,
+    nlp: dict[str, Any],
+    options: dict[str, Any],
+    args: dict[str, Any],
+    *,
+    violation: Callable[[np.ndarray, np.ndarray], float],
+    progress: Callable[[str], None] | None = None,
+    solver_cache: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Build (or reuse from ``solver_cache``) and run one ``nlpsol``; return the result dict.
+
+    Keys: x, f, g, lam_x, lam_g (last iterate if the solver failed or stopped), status, success,
+    interrupted, iterations, stats, build_time (nlpsol construction), solve_time.
+    """
+    nx = int(nlp["x"].numel())
+    ng = int(nlp["g"].numel())
+    np_ = int(nlp["p"].numel())
+    ipopt = plugin == "ipopt"
+
+    def own_line(it: int) -> None:
+        """Progress line for solvers without IPOPT's table: iter, objective, inf_pr (scaled)."""
+        if progress is not None and not ipopt:
+            rec = recorder.last
+            inf = violation(np.array(rec["x"]), np.array(rec["g"]))
+            with contextlib.redirect_stdout(real_stdout):
+                progress(f"{it:4d}  {float(rec['f']): .10e}  {inf:.2e}")
+
+    recorder = IterationRecorder(nx, ng, np_, line=own_line)
+    opts = dict(options)
+    opts["iteration_callback"] = recorder
+    opts.setdefault("print_time", False)
+    lines: list[str] = []
+    real_stdout = sys.stdout
+
+    def sink(line: str) -> None:
+        lines.append(line)
+        if progress is not None and ipopt and (_ITER_LINE.match(line) or line.lstrip().startswith("iter")):
+            try:
+                with contextlib.redirect_stdout(real_stdout):  # progress may print
+                    progress(line)
+            except KeyboardInterrupt:
+                recorder.interrupted = True
+
+    t0 = time.perf_counter()
+    key = plugin + repr(sorted((k, repr(v)) for k, v in options.items()))
+    writer = _LineWriter(sink)
+    with contextlib.redirect_stdout(writer):
+        solver = None if solver_cache is None else solver_cache.get(key)
+        if solver is None:
+            solver = ca.nlpsol("racesim_nlp", plugin, nlp, opts)
+            if solver_cache is not None:
+                solver_cache[key] = (solver, recorder)
+        else:
+            solver, recorder_cached = solver
+            recorder = recorder_cached
+            recorder.count, recorder.stop, recorder.interrupted, recorder.last = 0, False, False, {}
+            recorder.line = own_line
+        t1 = time.perf_counter()
+        with _sigint_sets(recorder):
+            try:
+                res = solver(**args)
+                failed = None
+            except RuntimeError as exc:  # some solvers raise on failure (error_on_fail)
+                res = None
+                failed = str(exc)
+    t2 = time.perf_counter()
+    stats = dict(solver.stats())
+    out: dict[str, Any] = {}
+    if res is not None and not recorder.interrupted:
+        out.update({k: np.array(v, dtype=float).reshape(-1) for k, v in res.items()})
+    elif recorder.last:
+        out.update({k: np.array(v, dtype=float).reshape(-1) for k, v in recorder.last.items()})
+    elif res is not None:
+        out.update({k: np.array(v, dtype=float).reshape(-1) for k, v in res.items()})
+    else:
+        out.update({"x": np.asarray(args["x0"], dtype=float).reshape(-1)})
+    out["f"] = float(np.asarray(out.get("f", np.nan)).reshape(-1)[0])
+    status = str(stats.get("return_status", "unknown"))
+    if recorder.interrupted:
+        status = "interrupted"
+    elif failed is not None:
+        status = f"failed: {failed.splitlines()[0] if failed else ''}"
+    out["status"] = status
+    out["success"] = bool(stats.get("success", False)) and not recorder.interrupted and failed is None
+    out["interrupted"] = recorder.interrupted
+    out["iterations"] = int(stats.get("iter_count", recorder.count))
+    out["stats"] = stats
+    out["build_time"] = t1 - t0
+    out["solve_time"] = t2 - t1
+    out["log"] = lines
+    return out

@@ -1,0 +1,206 @@
+"""The casadi_lgr backend on lap problems with analytic solutions (see tests/ocp/problems.py)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from racesim import registry
+from racesim.ocp.backend import OCPBackend
+from racesim.ocp.casadi_lgr import CasadiLGR
+from racesim.ocp.guess import InitialGuess
+from racesim.ocp.mesh import Mesh, Radau
+
+sys.path.insert(0, str(Path(__file__).parent))
+from problems import analytic_lq, lq_problem
+
+L, A, R = 10.0, 1.0, 0.5
+
+
+def _check_lq(sol, a: float = A, r: float = R, tol: float = 1e-8) -> None:
+    an = analytic_lq(L, a, r)
+    assert sol.converged, sol.status
+    assert sol.J == pytest.approx(an["J"], rel=tol)
+    s = np.linspace(0.0, L, 201)
+    d = sol.sample(s)
+    om, c = an["omega"], an["c"]
+    np.testing.assert_allclose(d["x"], c * np.sin(om * s), atol=1e-8)
+    np.testing.assert_allclose(d["u"], c * (om * np.cos(om * s) + a * np.sin(om * s)), atol=1e-6)
+    np.testing.assert_allclose(d["error"], c * np.sin(om * s) - np.sin(om * s), atol=1e-8)  # problem output
+
+
+@pytest.mark.parametrize("dae", [False, True])
+def test_periodic_lq_tracking_matches_frequency_response(dae: bool) -> None:
+    sol = CasadiLGR(lq_problem(L, A, R, dae=dae), transcription=Radau(degree=6, intervals=16)).solve()
+    _check_lq(sol)
+    assert sol.max_violation < 1e-8
+    assert sol.mesh_error < 1e-8
+    assert sol.x.shape == (1, 6 * 16 + 1) and sol.u.shape == (1, 96) and sol.z.shape == ((1 if dae else 0), 96)
+    if dae:
+        np.testing.assert_allclose(sol.z[0], sol.x[0, :-1] ** 2, atol=1e-10)
+
+
+def test_non_periodic_time_state_reported() -> None:
+    sol = CasadiLGR(lq_problem(L, A, R, dae=True, time_state=True), transcription=Radau(6, 16)).solve()
+    _check_lq(sol)
+    c = analytic_lq(L, A, R)["c"]
+    t = sol.state("t")
+    assert t[0] == 0.0
+    assert sol.final("t") == pytest.approx(L * (1.0 + c**2 / 2.0), rel=1e-9)  # t' = 1 + x^2
+    assert np.all(np.diff(t) > 0)
+
+
+def test_convergence_with_degree_and_coarse_error() -> None:
+    an = analytic_lq(L, A, R)
+    coarse = CasadiLGR(lq_problem(L, A, R), transcription=Radau(3, 20)).solve()
+    fine = CasadiLGR(lq_problem(L, A, R), transcription=Radau(5, 20)).solve()
+    e_coarse, e_fine = abs(coarse.J - an["J"]), abs(fine.J - an["J"])
+    assert 1e-9 < e_coarse < 1e-5 and e_fine < e_coarse / 100
+    assert fine.mesh_error < coarse.mesh_error / 10
+
+
+def test_mixed_degree_mesh_non_uniform() -> None:
+    breaks = L * np.linspace(0.0, 1.0, 13) ** 1.3
+    mesh = Mesh(breaks, [6, 7, 8, 6, 7, 8, 6, 7, 8, 6, 7, 8])
+    backend = CasadiLGR(lq_problem(L, A, R, time_state=True), mesh=mesh)
+    sol = backend.solve()
+    _check_lq(sol)
+    assert set(backend._nlp.groups) == {6, 7, 8}
+
+
+def test_initial_guess_from_arrays_on_any_grid() -> None:
+    pb = lq_problem(L, A, R, time_state=True)
+    grid = np.linspace(0.0, L, 37)
+    an = analytic_lq(L, A, R)
+    guess = InitialGuess(grid, {"x": an["c"] * np.sin(an["omega"] * grid), "t": grid * 1.1})
+    backend = CasadiLGR(pb, transcription=Radau(6, 16))
+    sol_guess, sol_cold = backend.solve(guess), backend.solve()
+    _check_lq(sol_guess)
+    assert sol_guess.J == pytest.approx(sol_cold.J, rel=1e-10)
+
+
+def test_warm_start_after_parameter_change_takes_fewer_iterations() -> None:
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3, time_state=True)  # active control bound
+    backend = CasadiLGR(pb, transcription=Radau(4, 30))
+    first = backend.solve()
+    assert first.converged and np.isclose(first.u.max(), 0.3, atol=1e-6)
+    p_new = np.array([A, 1.1 * R])
+    cold = backend.solve(parameters=p_new)
+    warm = backend.solve(warm_start=first, parameters=p_new)
+    assert warm.converged and cold.converged
+    assert warm.iterations < cold.iterations
+    assert warm.J == pytest.approx(cold.J, rel=1e-6)
+    assert np.array_equal(warm.parameters, p_new)
+    # interpolated onto a finer mesh (primal only)
+    fine = CasadiLGR(pb, transcription=Radau(4, 60)).solve(warm_start=warm, parameters=p_new)
+    assert fine.converged and fine.J == pytest.approx(cold.J, rel=1e-4)
+
+
+def test_max_iter_returns_last_iterate_not_converged() -> None:
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3)
+    lines: list[str] = []
+    sol = CasadiLGR(pb, transcription=Radau(4, 30), options={"ipopt.max_iter": 3}, progress=lines.append).solve()
+    assert not sol.converged and not sol.incomplete
+    assert sol.status == "Maximum_Iterations_Exceeded"
+    assert sol.iterations == 3
+    assert np.all(np.isfinite(sol.x)) and np.abs(sol.x).max() > 0.01  # moved away from the zero guess
+    iters = [ln for ln in lines if ln.split()[0].isdigit()]
+    assert [int(ln.split()[0]) for ln in iters] == [0, 1, 2, 3]
+    assert len(iters[0].split()) >= 4  # iter objective inf_pr inf_du ...
+
+
+def test_keyboard_interrupt_from_progress_stops_and_returns_iterate() -> None:
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3)
+
+    def progress(line: str) -> None:
+        if line.split()[0] == "2":
+            raise KeyboardInterrupt
+
+    sol = CasadiLGR(pb, transcription=Radau(4, 30), progress=progress).solve()
+    assert sol.incomplete and not sol.converged and sol.status == "interrupted"
+    assert sol.iterations <= 3
+    assert np.all(np.isfinite(sol.x)) and np.abs(sol.x).max() > 0.01
+
+
+CHILD = """
+import sys, time
+sys.path.insert(0, {here!r})
+from problems import lq_problem
+from racesim.ocp.casadi_lgr import CasadiLGR
+from racesim.ocp.mesh import Radau
+def progress(line):
+    print(line, flush=True)
+    time.sleep(0.3)
+sol = CasadiLGR(lq_problem(10.0, 1.0, 0.5, dae=True, u_max=0.3), transcription=Radau(4, 30), progress=progress).solve()
+print("RESULT", sol.status, sol.incomplete, sol.iterations, flush=True)
+"""
+
+
+def test_sigint_in_subprocess_returns_incomplete() -> None:
+    code = CHILD.format(here=str(Path(__file__).parent))
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    t_sent = None
+    for line in proc.stdout:
+        if t_sent is None and line.split() and line.split()[0] == "1":
+            os.kill(proc.pid, signal.SIGINT)
+            t_sent = time.monotonic()
+        if line.startswith("RESULT"):
+            break
+    proc.wait(timeout=30)
+    assert t_sent is not None and time.monotonic() - t_sent < 5.0
+    _, status, incomplete, iters = line.split()
+    assert status == "interrupted" and incomplete == "True" and int(iters) <= 3
+    assert proc.returncode == 0
+
+
+class SqpLGR(CasadiLGR):
+    """The same transcription solved by CasADi's sqpmethod with the qrqp QP solver."""
+
+    key = "sqp_qrqp"
+    nlp_solver = "sqpmethod"
+
+    def default_options(self) -> dict:
+        quiet = {"print_iter": False, "print_header": False, "error_on_fail": False}
+        return {"qpsol": "qrqp", "qpsol_options": quiet, "print_time": False, "print_header": False,
+                "print_iteration": False, "max_iter": 50, "tol_pr": 1e-12, "tol_du": 1e-12, "error_on_fail": False}  # fmt: skip
+
+
+def test_registry_and_second_backend() -> None:
+    assert registry.resolve("ocp_backends", "casadi_lgr") is CasadiLGR
+    registry.register("ocp_backends", "sqp_qrqp", SqpLGR)
+    cls = registry.resolve("ocp_backends", "sqp_qrqp")
+    assert issubclass(cls, OCPBackend)
+    lines: list[str] = []
+    sol = cls(lq_problem(L, A, R, dae=True), transcription=Radau(6, 16), progress=lines.append).solve()
+    _check_lq(sol)
+    assert sol.backend == "sqp_qrqp" and len(lines) == sol.iterations + 1
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="compiling needs a C compiler")
+def test_compiled_interval_functions_cached_by_content(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("RACESIM_CACHE_DIR", str(tmp_path))
+    pb = lq_problem(L, A, R, dae=True)
+    plain = CasadiLGR(pb, transcription=Radau(4, 12)).solve()
+    first = CasadiLGR(pb, transcription=Radau(4, 12), jit=True).solve()
+    libs = sorted((tmp_path / "ocp").glob("*.so"))
+    assert len(libs) == 1
+    stamp = libs[0].stat().st_mtime_ns
+    t0 = time.perf_counter()
+    again = CasadiLGR(pb, transcription=Radau(4, 24), jit=True).solve()  # other mesh, same interval code
+    assert time.perf_counter() - t0 < 5.0
+    assert sorted((tmp_path / "ocp").glob("*.so")) == libs and libs[0].stat().st_mtime_ns == stamp
+    assert first.converged and again.converged and first.iterations == plain.iterations
+    assert first.J == pytest.approx(plain.J, rel=1e-12)
+    CasadiLGR(lq_problem(L, A, R, dae=True, u_max=0.3), transcription=Radau(4, 12), jit=True).build()
+    assert len(list((tmp_path / "ocp").glob("*.so"))) == 1  # bounds are not in the code: same library
+    CasadiLGR(pb, transcription=Radau(5, 12), jit=True).build()
+    assert len(list((tmp_path / "ocp").glob("*.so"))) == 2  # another degree: new code, new library
