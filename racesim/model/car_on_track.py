@@ -6,7 +6,7 @@ Symbols and units (body axes x forward, y right, z down; corner order fr, fl, rr
 =================  =================================================  ========
 symbol             meaning                                            units
 =================  =================================================  ========
-u, v               body-frame velocity of the reference point         m/s
+u, v               body-frame velocity of the mass centre (ground)    m/s
 n, chi             lateral position, heading relative to d_s x_P      m, rad
 omega_x,y,z        body angular velocity                              rad/s
 delta              front steer angle                                  rad
@@ -32,7 +32,10 @@ Mass centre and driver: Table A2's ``a, b`` locate the mass centre. The set-up c
 (driver-less) put it at ``(c, d)`` of Appendix 5 from the reference point; the driver's mass
 ``M - sum(M_ij)`` sits at ``(driver_x, driver_y)`` (chassis parameters). The moment equations
 (44)–(46) use the wheel positions relative to the resulting full-car mass centre, which reduces
-to the paper's arms when both offsets vanish.
+to the paper's arms when both offsets vanish. ``u, v, n, chi`` describe the motion of that mass
+centre's ground point (the point the translational equations (47), (48) are written for), so the
+wheel contact velocities and the wheels' track-limit offsets use the same mass-centre arms: with
+one point for both, the power balance of :mod:`racesim.model.energy` holds exactly.
 
 Departures from the paper, each documented where it is coded: eq. (46) with the bracket
 fixed (MODEL_NOTES §1); cost integrand divided by ``s_dot`` (the paper writes ``ds`` but calls
@@ -70,7 +73,7 @@ class CarOnTrack:
         self.regularisation = {
             "delta_acc": 1e-3,
             "kappa_rate": 1e-3,
-            "rear_slip_power": 1e-10,
+            "rear_slip_power": 1e-11,
             **(regularisation or {}),
         }
         self.local_names = list(surface.local_data_names)
@@ -146,7 +149,9 @@ class CarOnTrack:
         m_driver = M - m_setup
         x_cg = (c_setup * m_setup + chassis.driver_x * m_driver) / M
         y_cg = (d_setup * m_setup + chassis.driver_y * m_driver) / M
-        pos = {"fr": (a, w_f), "fl": (a, -w_f), "rr": (-b, w_r), "rl": (-b, -w_r)}
+        # wheel positions relative to the full-car mass centre (the point u, v, n, chi describe)
+        pos = {"fr": (a - x_cg, w_f - y_cg), "fl": (a - x_cg, -w_f - y_cg), "rr": (-b - x_cg, w_r - y_cg)}
+        pos["rl"] = (-b - x_cg, -w_r - y_cg)
 
         # --- wheel velocities and slips (MODEL_NOTES §3)
         fz = {c: z[f"fz_{c}"] for c in CORNERS}
@@ -274,7 +279,7 @@ class CarOnTrack:
             speed=ca.sqrt(uu * uu + vv * vv),
             half_width_left=hw_left,
             half_width_right=hw_right,
-            rear_slip_power=(vv - b * wz) * (fy_w["rr"] + fy_w["rl"]),
+            rear_slip_power=(vv + pos["rr"][0] * wz) * (fy_w["rr"] + fy_w["rl"]),
         )
         return {"residual": res, "outputs": out, "constraints": constraints}
 
