@@ -82,6 +82,7 @@ _KEYS = {
 
 
 def scenario_from_mapping(data: Any, *, file: str | None = None) -> Scenario:
+    _register_builtin_sections()
     data = check_schema(data, file, "scenario")
     check_keys(data, _KEYS, file)
     for key in ("car", "track"):
@@ -108,6 +109,18 @@ def scenario_from_mapping(data: Any, *, file: str | None = None) -> Scenario:
 
 def load_scenario(path: str | Path) -> Scenario:
     return scenario_from_mapping(yamlio.load(path), file=str(path))
+
+
+def _register_builtin_sections() -> None:
+    """The option sections racesim itself defines (solver, simulation, driver)."""
+    from racesim.lap.solve import solver_options
+
+    SECTIONS.setdefault("solver", solver_options)
+    try:
+        from racesim.sim.options import register_sections
+    except ImportError:  # pragma: no cover - the simulator is part of racesim
+        return
+    register_sections()
 
 
 def file_kind(data: Any) -> str:

@@ -1,0 +1,103 @@
+"""Benchmark of the minimum-lap-time solve on the synthetic Darlington (issue [F]).
+
+Prints, for the full model on the chosen surface: NLP build time, cold solve time (initial
+guess from the quasi-steady lap, whose time is listed apart), iterations, lap time, peak
+memory (each configuration in its own process, so the peak is its own), and a warm re-solve
+after one spring-rate change (``k_rl`` +5 %).
+
+    .venv/bin/python bench/ocp_darlington.py                       # 250 500 1000 2000 intervals
+    .venv/bin/python bench/ocp_darlington.py --intervals 500 --surface flat
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def one(intervals: int, surface: str, warm: bool) -> dict:
+    import attrs
+
+    from racesim.lap.solve import SolverOptions, guess_from_qss, make_backend
+    from racesim.model import CarOnTrack
+    from racesim.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")
+    car = sc.car()
+    surf = sc.track().surface(surface)
+    model = CarOnTrack(car, surf)
+    opts = attrs.evolve(SolverOptions(), intervals=intervals)
+    t0 = time.perf_counter()
+    guess, qss_lap = guess_from_qss(model, opts.qss_step)
+    qss_wall = time.perf_counter() - t0
+    backend = make_backend(model, opts, progress=lambda line: None)
+    build = backend.build()
+    sol = backend.solve(guess)
+    row = {
+        "intervals": intervals,
+        "nlp_variables": len(sol.w) if getattr(sol, "w", None) is not None else None,
+        "build_s": build,
+        "solve_s": sol.solve_time,
+        "iterations": sol.iterations,
+        "s_per_iter": sol.solve_time / max(sol.iterations, 1),
+        "status": sol.status,
+        "lap_s": float(sol.final("t")),
+        "J": float(sol.J),
+        "qss_s": qss_wall,
+        "qss_lap_s": qss_lap,
+    }
+    if warm:
+        car2 = car.replace("suspension.k_rl", car.suspension.params.k_rl * 1.05)
+        model2 = CarOnTrack(car2, surf)
+        t1 = time.perf_counter()
+        sol2 = backend.solve(warm_start=sol, parameters=model2.parameters)
+        row["warm_solve_s"] = time.perf_counter() - t1
+        row["warm_iterations"] = sol2.iterations
+        row["warm_lap_s"] = float(sol2.final("t"))
+    row["peak_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return row
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--intervals", type=int, nargs="+", default=[250, 500, 1000, 2000])
+    ap.add_argument("--surface", choices=["flat", "curved"], default="curved")
+    ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.one:
+        print(json.dumps(one(args.intervals[0], args.surface, warm=True)))
+        return 0
+    print(f"minimum-lap-time solve, synthetic Darlington, {args.surface} surface, LGR degree 3")
+    head = (
+        f"{'N':>5} {'vars':>7} {'build s':>8} {'solve s':>8} {'iters':>6} {'s/iter':>7} {'lap s':>7} "
+        f"{'warm s':>7} {'w.iters':>7} {'peak MiB':>9} status"
+    )
+    print(head)
+    for n in args.intervals:
+        proc = subprocess.run(
+            [sys.executable, __file__, "--one", "--surface", args.surface, "--intervals", str(n)],
+            capture_output=True,
+            text=True,
+        )
+        if proc.returncode != 0:
+            print(f"{n:>5} failed: {proc.stderr.strip().splitlines()[-1] if proc.stderr else proc.returncode}")
+            continue
+        r = json.loads(proc.stdout.strip().splitlines()[-1])
+        print(
+            f"{r['intervals']:>5} {r['nlp_variables'] or 0:>7} {r['build_s']:>8.2f} {r['solve_s']:>8.1f} "
+            f"{r['iterations']:>6} {r['s_per_iter']:>7.3f} {r['lap_s']:>7.3f} {r.get('warm_solve_s', 0):>7.1f} "
+            f"{r.get('warm_iterations', 0):>7} {r['peak_MiB']:>9.0f} {r['status']}"
+        )
+        print(f"      (quasi-steady initial guess: {r['qss_s']:.1f} s wall, QSS lap {r['qss_lap_s']:.3f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,93 @@
+"""``racesim solve SCENARIO``: the minimum-lap-time optimal control problem of the paper's Section 5."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from racesim.outdir import prepare_output_dir
+from racesim.yamlio import atomic_write_text
+
+NAME = "solve"
+HELP = "minimum-lap-time optimal control (LGR collocation + IPOPT) on the scenario's track"
+EXIT_NOT_CONVERGED = 3
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", help="scenario YAML file")
+    parser.add_argument(
+        "--surface",
+        choices=["flat", "curved", "both"],
+        help="surface variant (default: the scenario's; both = flat and curved)",
+    )
+    parser.add_argument("--out", default="out/solve", help="output folder (default out/solve)")
+    parser.add_argument(
+        "--intervals", type=int, help="collocation intervals (default: scenario solver.intervals or 250)"
+    )
+    parser.add_argument("--degree", type=int, help="LGR degree per interval (default 3)")
+    parser.add_argument("--refine", action="store_true", help="hp mesh refinement to solver.mesh_tolerance")
+    parser.add_argument("--warm-start", type=Path, help="folder (or solution.csv) of an earlier solve to start from")
+    parser.add_argument("--rrd", type=Path, help="also write a rerun recording of the result(s)")
+    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+
+
+def options_from(args: argparse.Namespace, scenario) -> object:
+    import attrs
+
+    from racesim.lap.solve import SolverOptions
+
+    opts = scenario.section("solver") or SolverOptions()
+    changes = {}
+    if args.intervals:
+        changes["intervals"] = args.intervals
+    if args.degree:
+        changes["degree"] = args.degree
+    if args.refine:
+        changes["refine"] = True
+    return attrs.evolve(opts, **changes) if changes else opts
+
+
+def run(args: argparse.Namespace) -> int:
+    from racesim.lap import figures
+    from racesim.lap.solve import solve_scenario
+    from racesim.scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    opts = options_from(args, sc)
+    kinds = ["curved", "flat"] if args.surface == "both" else [args.surface or sc.surface]
+    out = prepare_output_dir(Path(args.out), force=args.force)
+    results = {}
+    for kind in kinds:
+        folder = out / kind if len(kinds) > 1 else out
+        folder.mkdir(parents=True, exist_ok=True)
+        print(f"== {sc.name}: {kind} surface ==", flush=True)
+        warm = args.warm_start
+        if warm is not None and len(kinds) > 1 and (warm / kind).is_dir():
+            warm = warm / kind
+        res = solve_scenario(
+            sc, kind, folder, opts=opts, warm_start=warm, progress=lambda line: print(line, flush=True)
+        )
+        figures.write_all({kind: res.table}, folder, res.model.surface)
+        s = res.summary
+        state = "converged" if s["converged"] else f"NOT CONVERGED ({s['status']}), last iterate saved"
+        print(
+            f"{kind}: lap {s['lap_time_s']:.3f} s, J {s['J']:.3f}, {s['iterations']} iterations, "
+            f"build {s['build_wall_s']:.2f} s, solve {s['solve_wall_s']:.1f} s: {state}",
+            flush=True,
+        )
+        results[kind] = res
+    if len(results) > 1:
+        runs = {k: r.table for k, r in results.items()}
+        figures.write_all(runs, out, results["curved"].model.surface)
+        compare = {k: r.summary["lap_time_s"] for k, r in results.items()}
+        compare["paper"] = {"measured": 30.60, "optimal_flat": 30.48, "optimal_curved": 30.63}
+        atomic_write_text(out / "comparison.json", json.dumps(compare, indent=2) + "\n")
+    if args.rrd:
+        from racesim.lap.record import record_runs
+
+        first = next(iter(results.values()))
+        record_runs(args.rrd, first.model.surface, {k: r.table for k, r in results.items()}, name=sc.name)
+        print(f"wrote {args.rrd}")
+    print(f"wrote {out}")
+    return 0 if all(r.summary["converged"] for r in results.values()) else EXIT_NOT_CONVERGED

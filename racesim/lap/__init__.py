@@ -1,0 +1,1 @@
+"""Minimum-lap-time solve of a scenario (paper Section 5): glue between model, QSS and backend."""

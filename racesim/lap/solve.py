@@ -1,0 +1,224 @@
+"""Solve the minimum-lap-time problem of a scenario and write its results.
+
+Pipeline: scenario -> car + surface -> :class:`~racesim.model.CarOnTrack` -> its
+:class:`~racesim.ocp.problem.LapProblem` -> initial guess (the quasi-steady lap of
+:mod:`racesim.qss`, or an earlier ``solution.csv`` for a warm start, also after a parameter
+change) -> the optimal-control backend (default ``casadi_lgr``: Legendre-Gauss-Radau
+collocation, IPOPT with MUMPS and the exact Hessian) -> ``summary.json``, ``solution.csv`` and
+the paper-style figures. A solve that does not converge still writes its last iterate and says
+so (``converged: false``); the CLI then exits with code 3.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+
+from racesim import registry
+from racesim.csvio import format_csv, read_csv
+from racesim.errors import ConfigError
+from racesim.model import CarOnTrack
+from racesim.ocp import InitialGuess, Radau
+from racesim.yamlio import atomic_write_text
+
+#: Tuned IPOPT settings for the lap problem. Near the optimum the scaled dual infeasibility of
+#: this problem stalls around 1e-3 while the objective changes by < 1e-8 relative per
+#: iteration, so a strict ``tol`` only adds hundreds of creeping iterations: the solve is
+#: accepted once the objective has settled (``acceptable_*``) with the constraints satisfied.
+LAP_IPOPT: dict = {
+    "tol": 1e-6,
+    "acceptable_tol": 1e-2,
+    "acceptable_constr_viol_tol": 1e-6,
+    "acceptable_obj_change_tol": 1e-5,
+    "acceptable_iter": 8,
+}
+
+
+@attrs.frozen
+class SolverOptions:
+    """The scenario's ``solver:`` section."""
+
+    backend: str = "casadi_lgr"
+    intervals: int = attrs.field(default=250, converter=int)
+    degree: int = attrs.field(default=3, converter=int)
+    refine: bool = False
+    mesh_tolerance: float = attrs.field(default=1e-3, converter=float)
+    max_degree: int = attrs.field(default=8, converter=int)
+    max_iter: int = attrs.field(default=1500, converter=int)
+    qss_step: float = attrs.field(default=10.0, converter=float)
+    output_step: float = attrs.field(default=1.0, converter=float)
+    #: IPOPT options (without the ``ipopt.`` prefix) over the lap defaults :data:`LAP_IPOPT`
+    ipopt: dict = attrs.field(factory=dict)
+    #: weights R_i of the cost (Section 5): ``delta_acc``, ``kappa_rate``, ``rear_slip_power`` (see CarOnTrack)
+    regularisation: dict = attrs.field(factory=dict)
+
+    def __attrs_post_init__(self) -> None:
+        if self.intervals < 4:
+            raise ValueError("solver.intervals must be at least 4")
+        if not 1 <= self.degree <= 12:
+            raise ValueError("solver.degree must be between 1 and 12")
+
+
+def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
+    """Loader of the ``solver:`` scenario section (registered in racesim.scenario.SECTIONS)."""
+    if data is None:
+        return SolverOptions()
+    if not isinstance(data, dict):
+        raise ConfigError("wrong type", file=file, key=key, expected="a mapping", found=data)
+    names = {f.name for f in attrs.fields(SolverOptions)}
+    for k in data:
+        if k not in names:
+            from racesim.params import close_matches
+
+            raise ConfigError(
+                "unknown key" + close_matches(str(k), sorted(names)),
+                file=file,
+                key=f"{key}.{k}",
+                expected="one of: " + ", ".join(sorted(names)),
+            )
+    try:
+        return SolverOptions(**data)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"bad solver option ({exc})", file=file, key=key) from None
+
+
+solver_options.options_class = SolverOptions  # type: ignore[attr-defined]
+
+
+@attrs.frozen
+class LapResult:
+    model: CarOnTrack
+    solution: Any
+    table: dict[str, np.ndarray]
+    summary: dict[str, Any]
+    qss_lap_s: float | None
+
+
+def guess_from_qss(model: CarOnTrack, step: float) -> tuple[InitialGuess, float]:
+    from racesim.qss.profile import solve_qss
+
+    res = solve_qss(model, step=step)
+    values = dict(res.states)
+    values["t"] = res.t
+    return InitialGuess(res.s, values), res.lap_time_s
+
+
+def guess_from_csv(path: Path, model: CarOnTrack) -> InitialGuess:
+    """A warm start from an earlier ``solution.csv`` (any grid; missing columns default)."""
+    table = read_csv(path, required=["s"])
+    values = {}
+    names = [*model.states.names, *model.controls.names, *model.algebraics.names]
+    for name in names:
+        if name in table.header:
+            values[name] = table.column(name)
+    s = table.column("s")
+    if len(s) < 4:
+        raise ConfigError("too few rows for a warm start", file=path, expected="at least 4")
+    return InitialGuess(s, values)
+
+
+def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any) -> Any:
+    from racesim.ocp.refine import MeshRefinement
+
+    cls = registry.resolve("ocp_backends", opts.backend, key="solver.backend")
+    merged = {**LAP_IPOPT, **opts.ipopt}
+    options = {"ipopt.max_iter": opts.max_iter, **{f"ipopt.{k}": v for k, v in merged.items()}}
+    refinement = (
+        MeshRefinement(tol=opts.mesh_tolerance, min_degree=opts.degree, max_degree=opts.max_degree)
+        if opts.refine
+        else None
+    )
+    return cls(
+        model.lap_problem(),
+        transcription=Radau(degree=opts.degree, intervals=opts.intervals),
+        refinement=refinement,
+        options=options,
+        progress=progress,
+    )
+
+
+def solution_table(model: CarOnTrack, sol: Any, step: float) -> dict[str, np.ndarray]:
+    """States, controls, loads and every model output on a uniform s grid, plus the 3D position."""
+    L = model.surface.length
+    n_rows = max(int(np.ceil(L / step)), 8)
+    s = np.linspace(0.0, L, n_rows, endpoint=False)
+    sampled = sol.sample(s)
+    table = {"s": s}
+    for k, v in sampled.items():
+        if k != "s":
+            table[k] = np.asarray(v, dtype=float)
+    pos = model.surface.position(s, table["n"])
+    table["x"], table["y"], table["z"] = pos[:, 0], pos[:, 1], pos[:, 2]
+    return table
+
+
+def write_table(path: Path, table: dict[str, np.ndarray], comments: list[str]) -> None:
+    header = list(table)
+    data = np.column_stack([table[k] for k in header])
+    atomic_write_text(path, format_csv(header, data, comments))
+
+
+def solve_scenario(
+    scenario: Any,
+    surface_kind: str,
+    out: Path,
+    *,
+    opts: SolverOptions,
+    warm_start: Path | None = None,
+    progress: Any = print,
+    car: Any = None,
+) -> LapResult:
+    """Solve one surface variant of ``scenario`` into ``out``; returns the result (converged or not)."""
+    t0 = time.perf_counter()
+    car = car or scenario.car()
+    surface = scenario.track().surface(surface_kind, direction=scenario.direction)
+    model = CarOnTrack(car, surface, regularisation=opts.regularisation)
+    qss_lap = None
+    if warm_start is not None:
+        csv = warm_start / "solution.csv" if warm_start.is_dir() else warm_start
+        guess = guess_from_csv(csv, model)
+        progress(f"warm start from {csv}")
+    else:
+        progress(f"initial guess: quasi-steady lap (stations every {opts.qss_step} m)")
+        guess, qss_lap = guess_from_qss(model, opts.qss_step)
+        progress(f"quasi-steady lap {qss_lap:.3f} s")
+    backend = make_backend(model, opts, progress)
+    build = backend.build()
+    progress(f"NLP built in {build:.2f} s ({opts.intervals} intervals, degree {opts.degree})")
+    sol = backend.solve(guess)
+    table = solution_table(model, sol, opts.output_step)
+    lap_time = float(sol.final("t"))
+    summary = {
+        "lap_time_s": lap_time,
+        "J": float(sol.J),
+        "status": sol.status,
+        "converged": bool(sol.converged),
+        "incomplete": bool(getattr(sol, "incomplete", False)),
+        "iterations": int(sol.iterations),
+        "intervals": int(sol.mesh.intervals if hasattr(sol.mesh, "intervals") else opts.intervals),
+        "degree": opts.degree,
+        "build_wall_s": float(sol.build_time),
+        "solve_wall_s": float(sol.solve_time),
+        "total_wall_s": time.perf_counter() - t0,
+        "max_constraint_violation": float(sol.max_violation),
+        "mesh_error": float(sol.mesh_error) if sol.mesh_error is not None else None,
+        "surface": surface_kind,
+        "direction": scenario.direction,
+        "track": str(scenario.track_path),
+        "car": car.name,
+        "qss_lap_time_s": qss_lap,
+        "paper_table_1_s": {"measured": 30.60, "industrial": 29.78, "optimal_flat": 30.48, "optimal_curved": 30.63},
+    }
+    comments = [
+        "racesim minimum-lap-time solution; SI units; angles in rad; fz negative in contact; x, y, z inertial (z down)",
+    ]
+    if not sol.converged:
+        comments.append(f"NOT CONVERGED ({sol.status}): this is the last iterate")
+    write_table(out / "solution.csv", table, comments)
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return LapResult(model=model, solution=sol, table=table, summary=summary, qss_lap_s=qss_lap)

@@ -1,0 +1,111 @@
+"""``racesim solve``: outputs, a failed solve saving its last iterate, warm start, bad options."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from racesim import yamlio
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _scenario(tmp_path: Path, **solver) -> Path:
+    data = {
+        "schema_version": 1,
+        "name": "coarse test",
+        "car": str(ROOT / "cars" / "nascar_cup.yaml"),
+        "track": str(ROOT / "tracks" / "darlington.yaml"),
+        "surface": "curved",
+        "solver": {"intervals": 40, "qss_step": 50.0, "output_step": 5.0, **solver},
+    }
+    path = tmp_path / "scenario.yaml"
+    yamlio.dump(path, data)
+    return path
+
+
+def _solve(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "racesim.cli", "solve", *args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def failed_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("solve")
+    sc = _scenario(tmp, max_iter=3)
+    out = tmp / "out"
+    proc = _solve(str(sc), "--out", str(out))
+    return sc, out, proc
+
+
+def test_failed_solve_saves_last_iterate_and_exits_3(failed_run):
+    _, out, proc = failed_run
+    assert proc.returncode == 3, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["converged"] is False
+    assert summary["status"] == "Maximum_Iterations_Exceeded"
+    assert summary["iterations"] == 3
+    for key in (
+        "lap_time_s",
+        "J",
+        "intervals",
+        "degree",
+        "build_wall_s",
+        "solve_wall_s",
+        "max_constraint_violation",
+        "mesh_error",
+        "surface",
+        "track",
+        "car",
+    ):
+        assert key in summary
+    text = (out / "solution.csv").read_text()
+    assert "NOT CONVERGED" in text
+    header = next(line for line in text.splitlines() if not line.startswith("#")).split(",")
+    for col in ("s", "t", "u", "v", "n", "chi", "omega_z", "delta", "kappa_rr", "delta_acc", "fz_fr", "fy_rl", "fx_rr"):
+        assert col in header
+    for col in (
+        "front_ride_height",
+        "rear_ride_height",
+        "roll",
+        "sideslip",
+        "drag",
+        "downforce",
+        "engine_power",
+        "x",
+        "y",
+        "z",
+    ):
+        assert col in header
+    assert (out / "fig06_speed_power.png").stat().st_size > 10_000
+    assert (out / "fig08_tyre_forces.png").exists()
+
+
+def test_progress_lines_per_iteration(failed_run):
+    _, _, proc = failed_run
+    iteration_lines = [line for line in proc.stdout.splitlines() if line.strip()[:3].strip().isdigit()]
+    assert len(iteration_lines) >= 4  # iterations 0..3
+
+
+def test_warm_start_from_earlier_solution(failed_run, tmp_path):
+    sc, out, _ = failed_run
+    proc = _solve(str(sc), "--out", str(tmp_path / "warm"), "--warm-start", str(out))
+    assert proc.returncode == 3
+    assert "warm start from" in proc.stdout
+    assert "quasi-steady" not in proc.stdout
+
+
+def test_existing_output_needs_force(failed_run):
+    sc, out, _ = failed_run
+    proc = _solve(str(sc), "--out", str(out))
+    assert proc.returncode == 2 and "--force" in proc.stderr
+
+
+def test_bad_solver_option_exit_2(tmp_path):
+    sc = _scenario(tmp_path, intervalz=10)
+    proc = _solve(str(sc), "--out", str(tmp_path / "o"))
+    assert proc.returncode == 2
+    assert "solver.intervalz" in proc.stderr and "did you mean 'intervals'" in proc.stderr
