@@ -1,0 +1,88 @@
+"""Benchmark of ``racesim fit-track``: the synthetic Darlington survey fitted at a 2 m step (~1050 nodes).
+
+Prints the wall time (target <= 30 s) and the accuracy figures against the analytic track
+(targets: centre line RMS <= 5 cm, banking RMS <= 0.2 deg, edge camber RMS <= 0.5 deg, Omega_z RMS
+relative error <= 2 %, half-width RMS <= 5 cm), then fits the public TUM files IMS.csv and
+Norisring.csv (../shared/data/tracks) when present.
+
+    .venv/bin/python bench/bench_fit_track.py [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+from racesim.fitting import generator, ocp, report, survey
+from racesim.fitting.run import fit_survey
+from racesim.track import load_track
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT.parent / "shared" / "data" / "tracks"
+TARGETS = {
+    "centre_rms_m": 0.05,
+    "banking_rms_deg": 0.2,
+    "edge_camber_left_rms_deg": 0.5,
+    "edge_camber_right_rms_deg": 0.5,
+    "omega_z_rel_rms": 0.02,
+    "half_width_left_rms_m": 0.05,
+    "half_width_right_rms_m": 0.05,
+}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", help="folder for the fitted tracks and reports (default: a temporary one)")
+    args = ap.parse_args()
+    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="bench_fit_"))
+    truth = load_track(ROOT / "tracks" / "darlington.yaml").surface("curved")
+    e, c = generator.write(generator.sample(truth), out, "darlington_survey", "of tracks/darlington.yaml")
+    t0 = time.perf_counter()
+    sv = survey.read_cloud(c, e)
+    rep = fit_survey(sv, ocp.FitOptions(step=2.0), out / "darlington_fit.yaml", log=print)
+    wall = time.perf_counter() - t0
+    surf = rep.pop("_surface")
+    ip = rep["ipopt"]
+    print(
+        f"Darlington fit: {rep['nodes']} nodes, wall {wall:.1f} s (target <= 30 s): build {ip['build_time_s']:.1f} s, "
+        f"IPOPT {ip['solve_time_s']:.1f} s, {ip['iterations']} iterations, {ip['status']}"
+    )
+    print(
+        f"  cloud: {len(sv.cloud)} points, {rep['cloud']['down_weighted_outliers']} down-weighted as outliers "
+        f"(1 % generated), {rep['cloud']['rejected_outside_boundaries']} rejected outside the boundaries"
+    )
+    for ch, v in rep["residuals"].items():
+        print(f"  residual {ch:15s} RMS {v['rms_m'] * 100:6.2f} cm  max {v['max_m'] * 100:6.2f} cm")
+    acc = report.accuracy(surf, truth)
+    for k, v in acc.items():
+        tgt = TARGETS.get(k)
+        flag = "" if tgt is None else (f"  (target <= {tgt}) " + ("ok" if v <= tgt else "FAIL"))
+        print(f"  {k:28s} {v:.4g}{flag}")
+    for name, step in (("IMS", 5.0), ("Norisring", 5.0)):
+        path = DATA / f"{name}.csv"
+        if not path.is_file():
+            print(f"{name}: {path} absent, skipped")
+            continue
+        t0 = time.perf_counter()
+        r = fit_survey(
+            survey.read_tum(path),
+            ocp.FitOptions(step=step, surface="flat"),
+            out / f"{name.lower()}.yaml",
+            log=lambda s: None,
+        )
+        r.pop("_surface")
+        res = r["residuals"]
+        print(
+            f"{name} (TUM, step {step} m): length {r['length_m']:.2f} m, {r['ipopt']['status']} in "
+            f"{r['ipopt']['iterations']} it, {time.perf_counter() - t0:.1f} s; centre RMS "
+            f"{res['centre']['rms_m'] * 100:.1f} cm (max {res['centre']['max_m'] * 100:.1f}), edges RMS "
+            f"{res['left_edge']['rms_m'] * 100:.1f}/{res['right_edge']['rms_m'] * 100:.1f} cm"
+        )
+    print(f"outputs in {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,86 @@
+"""``racesim fit-track INPUT.csv --format tum|edges3d|cloud --out tracks/NAME.yaml``: fit a track to a survey.
+
+The paper's secondary optimal-control problem (Sections 2–3; :mod:`racesim.fitting.ocp`) solved
+with CasADi + IPOPT; IPOPT prints one line per iteration on stdout. Writes the track YAML
+(loadable by :func:`racesim.track.load_track`), ``NAME_fit_report.json`` and
+``NAME_fit_residuals.png`` beside it, atomically and only after the solve: Ctrl-C stops IPOPT,
+leaves no file half-written and exits 130. Survey frames and formats: :mod:`racesim.fitting.survey`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from racesim.fitting.ocp import FitOptions
+from racesim.fitting.run import fit_survey, output_paths
+from racesim.fitting.survey import FORMATS, read_survey
+
+NAME = "fit-track"
+HELP = "fit a track (centre line, widths, camber) to survey data by a secondary OCP"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    d = FitOptions()
+    parser.add_argument("input", help="survey CSV (header row required)")
+    parser.add_argument("--format", required=True, choices=FORMATS, help="survey format")
+    parser.add_argument("--boundaries", help="boundary CSV (edges3d or tum) for --format cloud")
+    parser.add_argument("--out", required=True, help="track YAML to write (report and PNG go beside it)")
+    parser.add_argument("--reverse", action="store_true", help="fit for the opposite running direction (Appendix 1)")
+    parser.add_argument("--step", type=float, default=d.step, help=f"grid step in s, m (default {d.step})")
+    parser.add_argument(
+        "--surface", choices=("flat", "curved"), help="surface variant to fit (default curved with a cloud, else flat)"
+    )
+    parser.add_argument("--name", help="track name written in the file (default: the output file's stem)")
+    for key, text in (
+        ("w_centre", "weight of the centre stations, 1/m^2"),
+        ("w_edge", "weight of the boundary points, 1/m^2"),
+        ("w_cloud", "weight of the cloud points, 1/m^2"),
+        ("reg_euler", "penalty on theta'' and mu'' (integral of squares)"),
+        ("reg_bank", "penalty on phi''"),
+        ("reg_width", "penalty on the half-widths' second derivatives"),
+        ("reg_camber", "penalty on the camber heights' second derivatives"),
+        ("huber_delta", "pseudo-Huber scale of the cloud heights, m"),
+    ):
+        parser.add_argument(f"--{key.replace('_', '-')}", type=float, default=getattr(d, key), help=text)
+    parser.add_argument("--max-iter", type=int, default=d.max_iter, help="IPOPT iteration limit")
+    parser.add_argument("--quiet", action="store_true", help="no IPOPT iteration lines")
+
+
+def run(args: argparse.Namespace) -> int:
+    sv = read_survey(args.input, args.format, args.boundaries)
+    surface = args.surface or ("curved" if sv.cloud is not None else "flat")
+    opt = FitOptions(
+        step=args.step,
+        surface=surface,
+        w_centre=args.w_centre,
+        w_edge=args.w_edge,
+        w_cloud=args.w_cloud,
+        reg_euler=args.reg_euler,
+        reg_bank=args.reg_bank,
+        reg_width=args.reg_width,
+        reg_camber=args.reg_camber,
+        huber_delta=args.huber_delta,
+        max_iter=args.max_iter,
+        print_level=0 if args.quiet else 5,
+    )
+    source = {"input": str(args.input), "format": args.format}
+    if args.boundaries:
+        source["boundaries"] = str(args.boundaries)
+    rep = fit_survey(sv, opt, args.out, name=args.name, reverse=args.reverse, source=source)
+    rep.pop("_surface", None)
+    paths = output_paths(args.out)
+    r = rep["residuals"]
+    print(
+        f"length {rep['length_m']:.3f} m, {rep['nodes']} nodes; IPOPT {rep['ipopt']['status']} in "
+        f"{rep['ipopt']['iterations']} iterations, {rep['wall_time_s']:.1f} s"
+    )
+    for ch, v in r.items():
+        print(f"  {ch:15s} RMS {v['rms_m'] * 100:7.2f} cm, max {v['max_m'] * 100:7.2f} cm ({v['points']} points)")
+    c = rep["closure"]
+    print(f"  closure: {c['position_gap_m']:.2e} m, heading turns {c['heading_turns']:+.9f}")
+    for w in rep["warnings"]:
+        print(f"warning: {w}")
+    for k in ("track", "report", "png"):
+        print(f"wrote {Path(paths[k])}")
+    return 0 if rep["ipopt"]["success"] else 3

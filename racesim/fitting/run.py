@@ -1,0 +1,208 @@
+"""End-to-end track fit: survey -> initial guess -> OCP -> track YAML, fit report JSON and residual PNG.
+
+Outputs beside ``out`` (``tracks/NAME.yaml``): ``NAME_fit_report.json`` and ``NAME_fit_residuals.png``.
+Every file is written atomically (temporary file + rename) and only after the solve, so an
+interrupted fit leaves nothing half-written. The track YAML is written last and is re-loaded
+through :func:`racesim.track.load_track` before the report is finalised (the loader's own
+closure check must pass).
+
+Data-sufficiency rules (ConfigError): at least one boundary station per two grid steps
+(``stations >= N / 2``), and for a cloud at least two points per step on average.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+
+from racesim import yamlio
+from racesim.errors import ConfigError
+from racesim.fitting import report
+from racesim.fitting.export import track_mapping
+from racesim.fitting.ocp import FitOptions, FitResult, fit
+from racesim.fitting.projection import initial_guess
+from racesim.fitting.survey import Survey
+
+
+def output_paths(out: str | Path) -> dict[str, Path]:
+    p = Path(out)
+    return {
+        "track": p,
+        "report": p.with_name(f"{p.stem}_fit_report.json"),
+        "png": p.with_name(f"{p.stem}_fit_residuals.png"),
+    }
+
+
+def check_sufficient(sv: Survey, n_nodes: int, opt: FitOptions) -> None:
+    """ConfigError when the survey is too sparse for the step (module docstring)."""
+    spacing = sv.polyline_length() / sv.stations
+    if sv.stations < n_nodes / 2:
+        raise ConfigError(
+            "too few survey stations for the step",
+            file=sv.file,
+            key="--step",
+            expected=f"a step of at least {spacing / 2:.2f} m (stations every {spacing:.2f} m), "
+            f"or at least {int(np.ceil(n_nodes / 2))} stations",
+            found=f"{sv.stations} stations for {n_nodes} steps of {opt.step} m",
+            has_found=True,
+        )
+    if sv.cloud is not None and len(sv.cloud) < 2 * n_nodes:
+        raise ConfigError(
+            "too few cloud points for the step",
+            file=sv.file,
+            expected=f"at least {2 * n_nodes} points (2 per {opt.step} m step)",
+            found=len(sv.cloud),
+        )
+
+
+def fit_survey(
+    sv: Survey,
+    opt: FitOptions,
+    out: str | Path,
+    *,
+    name: str | None = None,
+    reverse: bool = False,
+    source: dict[str, Any] | None = None,
+    log: Callable[[str], None] = print,
+) -> dict[str, Any]:
+    """Fit ``sv`` and write the three files; returns the report mapping."""
+    t0 = time.perf_counter()
+    warnings = list(sv.warnings)
+    if reverse:
+        sv = sv.reversed()
+    if opt.surface == "curved" and sv.cloud is None:
+        warnings.append(
+            "curved surface requested without a point cloud: two boundaries and a centre line do not determine "
+            "the cross-section, so a_j stay near zero (regularised)"
+        )
+    if not sv.has_heights:
+        warnings.append("the survey has no elevations: the track is fitted level (mu = phi = 0)")
+    g = initial_guess(sv, opt.step)
+    check_sufficient(sv, g.n, opt)
+    log(
+        f"fit-track: {sv.stations} stations, {0 if sv.cloud is None else len(sv.cloud)} cloud points, "
+        f"{g.n} steps of {g.h:.4f} m, surface {opt.surface}"
+    )
+    res = fit(sv, g, opt)
+    if not res.success:
+        warnings.append(f"IPOPT did not converge ({res.status}); the track is the last iterate")
+    if res.rejected_outside:
+        warnings.append(f"{res.rejected_outside} cloud points beyond the boundaries (+{opt.outside_margin} m) rejected")
+    paths = output_paths(out)
+    track_name = name or paths["track"].stem
+    mapping = track_mapping(res, opt, name=track_name, source=dict(source or {}, reverse=bool(reverse)))
+    gap0 = close_exported(mapping)
+    if gap0 > 1e-4:
+        warnings.append(
+            f"the exported spline centre line missed closure by {gap0:.4f} m; corrected by a smooth "
+            "heading/inclination change of one period per lap"
+        )
+    # write the YAML to a temporary file first and load it back: the loader's checks must pass
+    with tempfile.TemporaryDirectory() as tmp:
+        probe = Path(tmp) / "probe.yaml"
+        yamlio.dump(probe, mapping)
+        from racesim.track import load_track
+
+        track = load_track(probe)
+        surf = track.surface(opt.surface if opt.surface in track.variants else "flat")
+    res_arrays = report.residuals(surf, sv, opt.huber_delta, res.cloud_used)
+    rep = _report(res, opt, surf, res_arrays, warnings, time.perf_counter() - t0, paths)
+    report.plot_residuals(res_arrays, paths["png"], title=f"{track_name}: fit residuals")
+    report.write_json(paths["report"], rep)
+    header = f"# Track fitted by 'racesim fit-track' (racesim.fitting); report: {paths['report'].name}\n"
+    header += "# Inertial axes z DOWN, n positive to the right, angles rad (see racesim/surfaces/base.py).\n"
+    yamlio.dump(paths["track"], mapping, header=header)
+    rep["_surface"] = surf
+    return rep
+
+
+def _gap(mapping: dict[str, Any], dth: np.ndarray, dmu: np.ndarray) -> np.ndarray:
+    from racesim.surfaces.centreline import CentreLine
+
+    cl = mapping["centre_line"]
+    s = np.asarray(cl["s"])
+    c = CentreLine(
+        s,
+        np.asarray(cl["theta"]) + dth,
+        np.asarray(cl["mu"]) + dmu,
+        np.asarray(cl["phi"]),
+        mapping["length"],
+        cl["turns"],
+        np.asarray(cl["origin"]),
+        np.zeros((len(s), 0)),
+    )
+    return c.closure_error()
+
+
+def close_exported(mapping: dict[str, Any]) -> float:
+    """Close the exported centre line exactly (in place); returns the gap before, m.
+
+    The OCP closes its Simpson-collocated line; the track file integrates a periodic quintic spline
+    through the same nodes, which on a rough street circuit can differ by a centimetre per lap
+    (the loader accepts 1 cm). The gap is removed by least-norm Gauss–Newton on
+    ``theta += c1 sin(2 pi s/L) + c2 cos(2 pi s/L)``, ``mu += c3 sin + c4 cos`` (a smooth change of
+    the order of gap / L rad).
+    """
+    cl = mapping["centre_line"]
+    s = np.asarray(cl["s"])
+    basis = np.vstack([np.sin(2 * np.pi * s / mapping["length"]), np.cos(2 * np.pi * s / mapping["length"])])
+    c = np.zeros(4)
+
+    def gap(c: np.ndarray) -> np.ndarray:
+        return _gap(mapping, c[:2] @ basis, c[2:] @ basis)
+
+    g = gap(c)
+    before = float(np.linalg.norm(g))
+    for _ in range(3):
+        if np.linalg.norm(g) < 1e-7:
+            break
+        J = np.column_stack([(gap(c + 1e-6 * e) - g) / 1e-6 for e in np.eye(4)])
+        c = c - np.linalg.lstsq(J, g, rcond=None)[0]
+        g = gap(c)
+    if before > 1e-7:
+        cl["theta"] = [float(f"{v:.12g}") for v in np.asarray(cl["theta"]) + c[:2] @ basis]
+        cl["mu"] = [float(f"{v:.12g}") for v in np.asarray(cl["mu"]) + c[2:] @ basis]
+    return before
+
+
+def _report(
+    res: FitResult,
+    opt: FitOptions,
+    surf: Any,
+    res_arrays: dict[str, Any],
+    warnings: list[str],
+    total: float,
+    paths: dict[str, Path],
+) -> dict[str, Any]:
+    summ = report.summary(res_arrays, opt.huber_delta)
+    out: dict[str, Any] = {
+        "track": paths["track"].name,
+        "length_m": res.length,
+        "nodes": res.n,
+        "step_m": res.h,
+        "surface": opt.surface,
+        "residuals": summ,
+        "closure": report.closure(surf),
+        "ipopt": {
+            "status": res.status,
+            "success": res.success,
+            "iterations": res.iterations,
+            "solve_time_s": res.wall_time,
+            "build_time_s": res.build_time,
+        },
+        "wall_time_s": total,
+        "cloud": {
+            "rejected_outside_boundaries": res.rejected_outside,
+            "down_weighted_outliers": summ.get("surface_height", {}).get("down_weighted_outliers", 0),
+            "robust_loss": f"pseudo-Huber, delta {opt.huber_delta} m",
+        },
+        "options": attrs.asdict(opt),
+        "warnings": warnings,
+    }
+    return out
