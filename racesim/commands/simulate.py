@@ -22,6 +22,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--laps", type=int, help="laps to run (overrides simulation.laps)")
     parser.add_argument("--out", default="out/simulate", help="output folder (default out/simulate)")
     parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--rrd", type=Path, help="also write a rerun recording (with the --reference solution)")
+    parser.add_argument("--telemetry", type=Path, help="measured lap CSV to overlay in the --rrd recording")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -38,6 +40,11 @@ def run(args: argparse.Namespace) -> int:
 
     register_sections()
     sc = load_scenario(args.scenario)
+    lap = None
+    if args.telemetry:
+        from racesim.telemetry import load_lap_csv
+
+        lap = load_lap_csv(args.telemetry)
     opts = sc.section("simulation") or SimulationOptions()
     if isinstance(opts, dict):  # loaded before the section loader was registered
         from racesim.sim.options import load_simulation
@@ -84,4 +91,9 @@ def run(args: argparse.Namespace) -> int:
         f"({res.real_time_factor:.0f}x real time)"
     )
     print(f"wrote {out}/summary.json, trajectory.csv")
+    if args.rrd:
+        from racesim.report.record import record_simulation
+
+        record_simulation(args.rrd, out, model.surface, reference=args.reference, telemetry=lap, name=sc.name)
+        print(f"wrote {args.rrd}")
     return 0 if res.complete else 130

@@ -30,6 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--warm-start", type=Path, help="folder (or solution.csv) of an earlier solve to start from")
     parser.add_argument("--rrd", type=Path, help="also write a rerun recording of the result(s)")
     parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--telemetry", type=Path, help="measured lap CSV: overlay page (and in the --rrd recording)")
 
 
 def options_from(args: argparse.Namespace, scenario) -> object:
@@ -55,6 +56,11 @@ def run(args: argparse.Namespace) -> int:
 
     sc = load_scenario(args.scenario)
     opts = options_from(args, sc)
+    lap = None
+    if args.telemetry:
+        from racesim.telemetry import load_lap_csv
+
+        lap = load_lap_csv(args.telemetry)
     kinds = ["curved", "flat"] if args.surface == "both" else [args.surface or sc.surface]
     out = prepare_output_dir(Path(args.out), force=args.force)
     results = {}
@@ -83,7 +89,11 @@ def run(args: argparse.Namespace) -> int:
         compare = {k: r.summary["lap_time_s"] for k, r in results.items()}
         compare["paper"] = {"measured": 30.60, "optimal_flat": 30.48, "optimal_curved": 30.63}
         atomic_write_text(out / "comparison.json", json.dumps(compare, indent=2) + "\n")
-    if args.rrd:
+    if lap is not None:
+        from racesim.report.build import solve_telemetry
+
+        solve_telemetry(out, results, lap, args.rrd, name=sc.name)
+    elif args.rrd:
         from racesim.lap.record import record_runs
 
         first = next(iter(results.values()))
