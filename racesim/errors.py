@@ -36,7 +36,8 @@ class ConfigError(RacesimError):
         if self.file:
             parts.append(self.file)
         if key:
-            parts.append(f"key '{key}'")
+            shown_key = key if key.isprintable() else repr(key)[1:-1]  # keep the message on one line
+            parts.append(f"key '{shown_key}'")
         head = ": ".join(parts)
         text = f"{head}: {message}" if head else message
         if expected:

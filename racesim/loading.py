@@ -48,6 +48,8 @@ def check_keys(data: Mapping[str, Any], allowed: dict[str, bool], file: str | No
 
 def resolve_reference(value: str, file: str | None, key: str) -> Path:
     """A path named in a file, relative to that file's folder."""
+    if not isinstance(value, str) or not value:
+        raise ConfigError("wrong type", file=file, key=key, expected="a file path", found=value, has_found=True)
     base = Path(file).parent if file else Path.cwd()
     path = (base / value).resolve()
     if not path.is_file():

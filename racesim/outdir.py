@@ -20,7 +20,7 @@ def prepare_output_dir(path: Path, *, force: bool) -> Path:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ConfigError("output path exists and is not a folder", file=path)
-    if path.is_dir() and any(path.iterdir()):
+    if path.is_dir() and any(p.name != MARKER for p in path.iterdir()):  # only the marker: a run that wrote nothing
         if not force:
             raise ConfigError(
                 "output folder is not empty (use --force to replace it, or choose another --out)", file=path

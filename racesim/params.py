@@ -233,7 +233,7 @@ def _degrees_to_radians(value: Any, file: str | None, key: str) -> Any:
         if isinstance(value, (list, tuple)):
             return [math.radians(_to_float(v)) for v in value]
         return math.radians(_to_float(value))
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ConfigError("wrong type", file=file, key=key, expected="a number", found=value) from None
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.metadata
+import inspect
 import os
 import re
 import warnings
@@ -105,6 +106,8 @@ def _check_subclass(kind: str, obj: Any, where: str) -> None:
     if not (isinstance(obj, type) and issubclass(obj, base)):
         what = "a class" if isinstance(obj, type) else type(obj).__name__
         raise TypeError(f"{where} is {what} {getattr(obj, '__qualname__', obj)!r}, not a subclass of {base.__name__}")
+    if obj is base or inspect.isabstract(obj):
+        raise TypeError(f"{where} is the abstract class {obj.__qualname__!r}, not a usable {base.__name__}")
 
 
 def load_all(kind: str) -> tuple[dict[str, type], dict[str, str]]:
