@@ -31,7 +31,13 @@ class SimulationOptions:
     start_n: float = quantity("m", "initial lateral position n", default=0.0)
     sideslip_limit: float = quantity("rad", "loss of control beyond this |side-slip|", default=0.25, angle=True)
     lift_load: float = quantity("N", "a tyre lifts when its load magnitude falls below this", default=0.0, lower=0.0)
-    off_track_margin: float = quantity("m", "a wheel is off when beyond the edge by more than this", default=0.0)
+    off_track_margin: float = quantity(
+        "m",
+        "a wheel is off when its contact point is beyond the edge by more than this (the optimal lap rides the "
+        "edge at its collocation points and its interpolation crosses it by millimetres in between)",
+        default=0.05,
+        lower=0.0,
+    )
     stop_on: tuple[str, ...] = ("off_track", "loss_of_control", "solver_failure")
     jit: bool = True
     idas_tolerance: float = quantity("-", "IDAS relative and absolute tolerance", default=1e-8, lower=1e-14)

@@ -243,6 +243,12 @@ class Simulator:
         q = np.asarray(self.surface.local_data(opts.start_s)).ravel()
         oz = q[self.model.local_names.index("Omega_z")]
         x[idx["omega_z"]] = oz * opts.start_speed / (1 - opts.start_n * oz)
+        # a driver that follows a recorded lap (Replay) starts on it: its state at start_s
+        start = getattr(self.driver, "initial_state", None)
+        if callable(start):
+            for name, value in (start(float(opts.start_s)) or {}).items():
+                if name in idx and name != "s":
+                    x[idx[name]] = value
         m_g = self.model.car.chassis.mass * self.model.car.chassis.g
         w = np.r_[0.0, 0.0, 0.0, -np.full(4, m_g / 4)]
         for _ in range(6):
