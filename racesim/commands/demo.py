@@ -1,8 +1,14 @@
 """``racesim demo SCENARIO --out DIR``: the project's main job on a scenario (what ``make demo`` runs).
 
-It grows as capabilities land: today it validates the scenario, prints the car's static
-set-up and the track's figures, writes ``setup.json`` and a rerun recording
-``recording.rrd`` of the 3D track surface (coloured by camber, boundaries and centre line).
+1. Validate the scenario, print the car's static set-up (Appendix 5) and the track's figures
+   (``setup.json``).
+2. Solve the minimum-lap-time problem on both surface variants, curved and flat (``curved/``,
+   ``flat/``: ``summary.json``, ``solution.csv``, the paper-style figures; a comparison of the
+   two in the folder itself and ``comparison.json`` beside the paper's Table 1).
+3. Write ``recording.rrd``: the 3D track coloured by camber and both optimal laps, for the
+   rerun viewer (``racesim view DIR/recording.rrd``).
+
+``--quick`` stops after step 1 and records the track only.
 """
 
 from __future__ import annotations
@@ -16,13 +22,15 @@ from racesim.outdir import prepare_output_dir
 from racesim.yamlio import atomic_write_text
 
 NAME = "demo"
-HELP = "run the default job on a scenario (validate, static set-up, and every stage that exists)"
+HELP = "the default job: validate, static set-up, optimal laps on the flat and curved surfaces, recording"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--quick", action="store_true", help="validate and record the track only (no solve)")
+    parser.add_argument("--intervals", type=int, help="collocation intervals (default: the scenario's)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -31,8 +39,17 @@ def run(args: argparse.Namespace) -> int:
     _print_text(summary)
     atomic_write_text(out / "setup.json", json.dumps(summary, indent=2) + "\n")
     print(f"wrote {out / 'setup.json'}")
-    _record_track(args.scenario, out)
-    return 0
+    if args.quick:
+        _record_track(args.scenario, out)
+        return 0
+    from racesim.cli import build_parser
+
+    argv = ["solve", args.scenario, "--surface", "both", "--out", str(out / "solutions")]
+    argv += ["--rrd", str(out / "recording.rrd"), "--force"]
+    if args.intervals:
+        argv += ["--intervals", str(args.intervals)]
+    solve_args = build_parser().parse_args(argv)
+    return solve_args._run(solve_args)
 
 
 def _record_track(scenario_path: str, out: Path) -> None:
