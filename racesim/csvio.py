@@ -26,6 +26,7 @@ import attrs
 import numpy as np
 
 from racesim.errors import ConfigError
+from racesim.textfile import read_text_limited
 
 #: Largest CSV file accepted, bytes.
 MAX_BYTES = 20 * 1024 * 1024
@@ -132,22 +133,7 @@ def parse_csv(text: str, *, file: str | Path | None = None, required: Sequence[s
 def read_csv(path: str | Path, *, required: Sequence[str] = ()) -> CsvTable:
     """Read a CSV file strictly; missing, unreadable, oversized or non-UTF-8 files are ConfigErrors."""
     p = Path(path)
-    try:
-        size = p.stat().st_size
-    except FileNotFoundError:
-        raise ConfigError("file not found", file=p) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read file ({exc.strerror})", file=p) from None
-    if p.is_dir():
-        raise ConfigError("is a folder, not a file", file=p)
-    if size > MAX_BYTES:
-        raise ConfigError(f"file larger than the {MAX_BYTES // (1024 * 1024)} MiB limit", file=p)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError("not UTF-8 text", file=p) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read file ({exc.strerror})", file=p) from None
+    text = read_text_limited(p, MAX_BYTES)
     return parse_csv(text, file=p, required=required)
 
 

@@ -56,6 +56,7 @@ import attrs
 import numpy as np
 
 from racesim.errors import ConfigError
+from racesim.textfile import read_text_limited
 
 #: Largest CSV file accepted, bytes.
 MAX_BYTES = 64 * 1024 * 1024
@@ -284,22 +285,7 @@ def _check_header(header: list[str], file: Any, line: int) -> None:
 def load_lap_csv(path: str | Path) -> MeasuredLap:
     """Read a measured lap CSV file (format in the module docstring)."""
     p = Path(path)
-    try:
-        size = p.stat().st_size
-    except FileNotFoundError:
-        raise ConfigError("file not found", file=p) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read file ({exc.strerror})", file=p) from None
-    if p.is_dir():
-        raise ConfigError("is a folder, not a file", file=p)
-    if size > MAX_BYTES:
-        raise ConfigError(f"file larger than the {MAX_BYTES // (1024 * 1024)} MiB limit", file=p)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise ConfigError("not UTF-8 text", file=p) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read file ({exc.strerror})", file=p) from None
+    text = read_text_limited(p, MAX_BYTES, encoding="utf-8-sig")
     return parse_lap_csv(text, file=p)
 
 

@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from racesim.errors import ConfigError
+from racesim.textfile import read_text_limited
 
 #: Largest YAML file accepted, bytes (tracks with a few thousand grid points fit easily).
 MAX_BYTES = 20 * 1024 * 1024
@@ -93,22 +94,7 @@ def loads(text: str, *, file: str | Path | None = None) -> Any:
 def load(path: str | Path) -> Any:
     """Read and safely parse a YAML file; missing or unreadable files are ConfigErrors."""
     p = Path(path)
-    try:
-        size = p.stat().st_size
-    except FileNotFoundError:
-        raise ConfigError("file not found", file=p) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read file ({exc.strerror})", file=p) from None
-    if p.is_dir():
-        raise ConfigError("is a folder, not a file", file=p)
-    if size > MAX_BYTES:
-        raise ConfigError(f"file larger than the {MAX_BYTES // (1024 * 1024)} MiB limit", file=p)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError("not UTF-8 text", file=p) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read file ({exc.strerror})", file=p) from None
+    text = read_text_limited(p, MAX_BYTES)
     return loads(text, file=p)
 
 
