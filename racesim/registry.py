@@ -125,7 +125,8 @@ def load_all(kind: str) -> tuple[dict[str, type], dict[str, str]]:
 
 
 def _load_target(kind: str, key: str, target: Any) -> type:
-    obj = target.load() if isinstance(target, importlib.metadata.EntryPoint) else target
+    # an entry point (stdlib or the importlib_metadata backport some packages swap in) or a class
+    obj = target.load() if not isinstance(target, type) and hasattr(target, "load") else target
     _check_subclass(kind, obj, where=f"entry point {GROUPS[kind]}:{key}")
     return obj
 

@@ -110,3 +110,16 @@ def test_plugins_command_lists_builtins_and_example():
     proc = subprocess.run([sys.executable, "-m", "racesim.cli", "plugins"], capture_output=True, text=True)
     assert proc.returncode == 0
     assert "perantoni" in proc.stdout and "brush" in proc.stdout and "racesim.tyres:" in proc.stdout
+
+
+def test_entry_point_objects_of_another_importlib_metadata_load(monkeypatch):
+    """Dask swaps in the importlib_metadata backport; its entry points are not stdlib EntryPoints."""
+
+    class BackportEntryPoint:
+        name = "backport"
+
+        def load(self):
+            return PerantoniTyre
+
+    monkeypatch.setattr(registry, "available", lambda kind: {"backport": BackportEntryPoint()})
+    assert registry.resolve("tyres", "backport") is PerantoniTyre
