@@ -314,6 +314,9 @@ def _scenario_section() -> list[str]:
             field = attrs.fields_dict(scenario.Scenario).get(key) if attrs.has(scenario.Scenario) else None
             if field is not None and isinstance(field.default, str):
                 notes[key] += f" (default `{field.default}`)"
+    register = getattr(scenario, "_register_builtin_sections", None)
+    if register is not None:  # the same sections whatever was imported before (deterministic output)
+        register()
     sections: Mapping[str, Callable[..., Any]] = getattr(scenario, "SECTIONS", {})
     keys = dict(getattr(scenario, "_KEYS", {}))
     for key in keys:
