@@ -136,7 +136,12 @@ class Track:
             for k, v in spec.items():
                 extra[k] = v if k == "model" else _array(v, file, f"{key}.{k}", n)
             self.variants[str(name)] = extra
-        self.landmarks = {str(k): _number(v, file, f"landmarks.{k}") for k, v in (data.get("landmarks") or {}).items()}
+        landmarks = data.get("landmarks") or {}
+        if not isinstance(landmarks, dict):
+            raise ConfigError(
+                "wrong type", file=file, key="landmarks", expected="a mapping of name to s (m)", found=landmarks
+            )
+        self.landmarks = {str(k): _number(v, file, f"landmarks.{k}") for k, v in landmarks.items()}
         self.reference = dict(data.get("reference") or {})
         self.generator = data.get("generator")
         self._cache: dict[tuple[str, str, str], Any] = {}

@@ -22,3 +22,17 @@ def car_file() -> Path:
 @pytest.fixture
 def scenario_file() -> Path:
     return ROOT / "scenarios" / "darlington.yaml"
+
+
+def _hypothesis_profile() -> None:
+    """CI runs the property tests with a fixed seed (a red CI must be reproducible); local runs explore."""
+    import os
+
+    from hypothesis import settings
+
+    settings.register_profile("ci", derandomize=True, print_blob=True)
+    if os.environ.get("CI"):
+        settings.load_profile("ci")
+
+
+_hypothesis_profile()

@@ -12,6 +12,7 @@ so (``converged: false``); the CLI then exits with code 3.
 from __future__ import annotations
 
 import json
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -58,8 +59,10 @@ class SolverOptions:
     regularisation: dict = attrs.field(factory=dict)
 
     def __attrs_post_init__(self) -> None:
-        if self.intervals < 4:
-            raise ValueError("solver.intervals must be at least 4")
+        if not 4 <= self.intervals <= 20000:
+            raise ValueError("solver.intervals must be between 4 and 20000")
+        if not 1 <= self.max_iter <= 1_000_000:
+            raise ValueError("solver.max_iter must be between 1 and 1000000")
         if not 1 <= self.degree <= 12:
             raise ValueError("solver.degree must be between 1 and 12")
 
@@ -81,9 +84,44 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
                 key=f"{key}.{k}",
                 expected="one of: " + ", ".join(sorted(names)),
             )
+    for name in ("ipopt", "regularisation"):
+        value = data.get(name, {})
+        if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+            raise ConfigError(
+                "wrong type", file=file, key=f"{key}.{name}", expected="a mapping of names to values", found=value
+            )
+    for name, value in data.get("regularisation", {}).items():
+        if name not in ("delta_acc", "kappa_rate", "rear_slip_power"):
+            raise ConfigError(
+                "unknown weight",
+                file=file,
+                key=f"{key}.regularisation.{name}",
+                expected="delta_acc, kappa_rate, rear_slip_power",
+            )
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            raise ConfigError(
+                "bad value", file=file, key=f"{key}.regularisation.{name}", expected="a finite number >= 0", found=value
+            )
+    for name, value in data.get("ipopt", {}).items():
+        if (isinstance(value, float) and not math.isfinite(value)) or not isinstance(value, (str, int, float)):
+            raise ConfigError(
+                "bad value", file=file, key=f"{key}.ipopt.{name}", expected="a finite number or a string", found=value
+            )
+    for name in ("intervals", "degree", "max_degree", "max_iter", "mesh_tolerance", "qss_step", "output_step"):
+        value = data.get(name)
+        if value is not None and (
+            isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0
+        ):
+            raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected="a finite number > 0", found=value)
+    if "refine" in data and not isinstance(data["refine"], bool):
+        raise ConfigError("wrong type", file=file, key=f"{key}.refine", expected="true or false", found=data["refine"])
+    if "backend" in data and not isinstance(data["backend"], str):
+        raise ConfigError(
+            "wrong type", file=file, key=f"{key}.backend", expected="a registry key", found=data["backend"]
+        )
     try:
         return SolverOptions(**data)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ConfigError(f"bad solver option ({exc})", file=file, key=key) from None
 
 
