@@ -62,6 +62,10 @@ def run(args: argparse.Namespace) -> int:
 
         lap = load_lap_csv(args.telemetry)
     kinds = ["curved", "flat"] if args.surface == "both" else [args.surface or sc.surface]
+    if args.warm_start is not None and not args.warm_start.exists():
+        from racesim.errors import ConfigError
+
+        raise ConfigError("warm-start folder or file not found", file=args.warm_start)
     out = prepare_output_dir(Path(args.out), force=args.force)
     results = {}
     for kind in kinds:
