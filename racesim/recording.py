@@ -509,6 +509,9 @@ class Recording:
         self._rec.flush()
         self._rec.disconnect()
         self._closed = True
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(self._tmp, 0o666 & ~umask)  # mkstemp made it 0600
         os.replace(self._tmp, self.path)
         return self.path
 
