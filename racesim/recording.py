@@ -70,6 +70,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from racesim.errors import ConfigError
+from racesim.yamlio import usual_permissions
 
 #: Integer steps of the ``distance`` sequence timeline per metre (millimetres).
 DISTANCE_UNITS_PER_M = 1000
@@ -509,9 +510,7 @@ class Recording:
         self._rec.flush()
         self._rec.disconnect()
         self._closed = True
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(self._tmp, 0o666 & ~umask)  # mkstemp made it 0600
+        usual_permissions(self._tmp)
         os.replace(self._tmp, self.path)
         return self.path
 
