@@ -12,25 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from racesim.plotting import pyplot, save_figure
+
 CORNER_COLOURS = {"fr": "tab:blue", "fl": "magenta", "rr": "black", "rl": "tab:red"}  # paper Fig. 8
 STYLES = ["-", "-.", ":", "--"]
-
-
-def _plt() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig: Any, path: Path) -> Path:
-    tmp = path.with_name(f".{path.name}.tmp")
-    fig.savefig(tmp, format="png", dpi=110)
-    _plt().close(fig)
-    tmp.replace(path)
-    return path
 
 
 def _runs(runs: dict[str, dict[str, np.ndarray]]):
@@ -40,7 +25,7 @@ def _runs(runs: dict[str, dict[str, np.ndarray]]):
 
 def speed_and_power(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 6: speed and engine power against distance."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     for label, t, ls in _runs(runs):
         ax[0].plot(t["s"], t["u"], "k" + ls, label=label)
@@ -52,14 +37,14 @@ def speed_and_power(runs: dict[str, Any], out: Path) -> Path:
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    return _save(fig, out / "fig06_speed_power.png")
+    return save_figure(fig, out / "fig06_speed_power.png")
 
 
 def racing_line(
     runs: dict[str, Any], out: Path, surface: Any = None, turn: tuple[float, float] = (250.0, 750.0)
 ) -> Path:
     """Fig. 7: the racing line in Turn 1 (plan view, with boundaries) and the lateral position around the lap."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1, 1.4]})
     first = next(iter(runs.values()))
     if surface is not None:
@@ -88,12 +73,12 @@ def racing_line(
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    return _save(fig, out / "fig07_racing_line.png")
+    return save_figure(fig, out / "fig07_racing_line.png")
 
 
 def tyre_forces(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 8: normal, lateral and longitudinal tyre forces per corner (fr blue, fl magenta, rr black, rl red)."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     for label, t, ls in _runs(runs):
         for c, colour in CORNER_COLOURS.items():
@@ -108,12 +93,12 @@ def tyre_forces(runs: dict[str, Any], out: Path) -> Path:
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    return _save(fig, out / "fig08_tyre_forces.png")
+    return save_figure(fig, out / "fig08_tyre_forces.png")
 
 
 def ride_heights(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 9: front (P5) and rear (mean of P3, P4) ride heights."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     for label, t, ls in _runs(runs):
         ax[0].plot(t["s"], 1e3 * t["rear_ride_height"], "k" + ls, label=label)
@@ -125,12 +110,12 @@ def ride_heights(runs: dict[str, Any], out: Path) -> Path:
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    return _save(fig, out / "fig09_ride_heights.png")
+    return save_figure(fig, out / "fig09_ride_heights.png")
 
 
 def sideslip_and_roll(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 10: side-slip and chassis roll angles."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     for label, t, ls in _runs(runs):
         ax[0].plot(t["s"], np.degrees(t["sideslip"]), "k" + ls, label=label)
@@ -142,12 +127,12 @@ def sideslip_and_roll(runs: dict[str, Any], out: Path) -> Path:
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    return _save(fig, out / "fig10_sideslip_roll.png")
+    return save_figure(fig, out / "fig10_sideslip_roll.png")
 
 
 def aero_forces(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 11: drag, downforce and side force (N)."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
     for label, t, ls in _runs(runs):
         ax[0].plot(t["s"], t["drag"], "k" + ls, label=label)
@@ -159,12 +144,12 @@ def aero_forces(runs: dict[str, Any], out: Path) -> Path:
     ax[2].set_xlabel("distance s (m)")
     ax[0].legend()
     fig.tight_layout()
-    return _save(fig, out / "fig11_aero_forces.png")
+    return save_figure(fig, out / "fig11_aero_forces.png")
 
 
 def aero_coefficients(runs: dict[str, Any], out: Path) -> Path:
     """Fig. A3: the six aero coefficients along the lap (forces black, moments blue)."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(9, 5))
     label, t, _ = next(_runs(runs))
     for name, colour, ls in (
@@ -182,7 +167,7 @@ def aero_coefficients(runs: dict[str, Any], out: Path) -> Path:
     ax.legend(ncol=3)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    return _save(fig, out / "figA3_aero_coefficients.png")
+    return save_figure(fig, out / "figA3_aero_coefficients.png")
 
 
 ALL = (speed_and_power, tyre_forces, ride_heights, sideslip_and_roll, aero_forces, aero_coefficients)

@@ -19,10 +19,9 @@ def write_profile(out: Path, res: Any) -> None:
     buf = io.StringIO()
     np.savetxt(buf, np.column_stack(list(cols.values())), delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
     atomic_write_text(out / "speed_profile.csv", buf.getvalue())
-    import matplotlib
+    from racesim.plotting import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     ax[0].plot(res.s, res.apex_speed, "k:", label="steady (apex) limit")
@@ -35,7 +34,4 @@ def write_profile(out: Path, res: Any) -> None:
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    tmp = out / ".speed_profile.png.tmp"
-    fig.savefig(tmp, format="png", dpi=110)
-    plt.close(fig)
-    tmp.replace(out / "speed_profile.png")
+    save_figure(fig, out / "speed_profile.png")

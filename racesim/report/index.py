@@ -15,7 +15,7 @@ from typing import Any
 
 import attrs
 
-from racesim.lap import figures
+from racesim.plotting import pyplot, save_figure
 from racesim.report.discover import Results
 from racesim.report.pages import TOPICS
 from racesim.yamlio import atomic_write_text
@@ -88,7 +88,7 @@ def _topic(path: Path, out: Path) -> str:
 
 def write_index_png(out: Path, rows: list[LapRow], pages: list[Path], title: str) -> Path:
     """``index.png``: the lap-time table above a grid of page thumbnails."""
-    plt = figures._plt()
+    plt = pyplot()
     cols = 3
     nrows = max(1, math.ceil(len(pages) / cols))
     fig = plt.figure(figsize=(13, 2.2 + 0.32 * len(rows) + 3.2 * nrows))
@@ -112,7 +112,7 @@ def write_index_png(out: Path, rows: list[LapRow], pages: list[Path], title: str
         a.set_title(_topic(path, out), fontsize=8)
         a.axis("off")
     fig.tight_layout()
-    return figures._save(fig, out / "index.png")
+    return save_figure(fig, out / "index.png")
 
 
 def write_index(

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from racesim.lap import figures
+from racesim.plotting import pyplot, save_figure
 from racesim.report.discover import RunData
 from racesim.report.overlay import Comparison
 
@@ -82,7 +83,7 @@ def _mark_events(ax: Any, events: list[dict[str, Any]], key: str) -> None:
 def simulation_pages(sims: list[RunData], out: Path, references: list[RunData] = ()) -> list[Path]:
     """Speed (against time and distance) and lateral position of each simulation, events marked,
     with the solve runs in ``references`` dashed for comparison."""
-    plt = figures._plt()
+    plt = pyplot()
     fig, ax = plt.subplots(2, 1, figsize=(9, 6.5))
     for k, run in enumerate(sims):
         c = _RUN_COLOURS[k % len(_RUN_COLOURS)]
@@ -100,7 +101,7 @@ def simulation_pages(sims: list[RunData], out: Path, references: list[RunData] =
         a.legend(fontsize=8)
     fig.suptitle("forward simulation: speed (events dashed)")
     fig.tight_layout()
-    speed = figures._save(fig, out / "sim_speed_events.png")
+    speed = save_figure(fig, out / "sim_speed_events.png")
 
     fig, ax = plt.subplots(figsize=(9, 4.5))
     longest = max(sims, key=lambda r: float(np.ptp(r.table["s"])))
@@ -121,13 +122,13 @@ def simulation_pages(sims: list[RunData], out: Path, references: list[RunData] =
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    lateral = figures._save(fig, out / "sim_lateral_events.png")
+    lateral = save_figure(fig, out / "sim_lateral_events.png")
     return [speed, lateral]
 
 
 def telemetry_page(reference: RunData, comps: list[Comparison], out: Path) -> Path:
     """Speed traces (reference, measured, simulated) and each lap's time delta to the reference."""
-    plt = figures._plt()
+    plt = pyplot()
     has_lateral = any(c.lap.lateral is not None for c in comps)
     fig, ax = plt.subplots(3 if has_lateral else 2, 1, figsize=(9, 9 if has_lateral else 6.5), sharex=True)
     ref_time = reference.lap_time
@@ -152,7 +153,7 @@ def telemetry_page(reference: RunData, comps: list[Comparison], out: Path) -> Pa
         a.legend(fontsize=8)
     fig.suptitle("measured, simulated and optimal laps")
     fig.tight_layout()
-    return figures._save(fig, out / "telemetry_overlay.png")
+    return save_figure(fig, out / "telemetry_overlay.png")
 
 
 def image_size(path: Path) -> tuple[int, int]:

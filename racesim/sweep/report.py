@@ -86,9 +86,6 @@ def sensitivity_plot(
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    target = out / "sensitivity.png"
-    tmp = out / ".sensitivity.tmp.png"
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(target)
-    return target
+    from racesim.plotting import save_figure
+
+    return save_figure(fig, out / "sensitivity.png")
