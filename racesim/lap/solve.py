@@ -23,6 +23,7 @@ import numpy as np
 from racesim import registry
 from racesim.csvio import format_csv, read_csv
 from racesim.errors import ConfigError
+from racesim.loading import check_keys
 from racesim.model import CarOnTrack
 from racesim.ocp import InitialGuess, Radau
 from racesim.yamlio import atomic_write_text
@@ -73,17 +74,7 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
         return SolverOptions()
     if not isinstance(data, dict):
         raise ConfigError("wrong type", file=file, key=key, expected="a mapping", found=data)
-    names = {f.name for f in attrs.fields(SolverOptions)}
-    for k in data:
-        if k not in names:
-            from racesim.params import close_matches
-
-            raise ConfigError(
-                "unknown key" + close_matches(str(k), sorted(names)),
-                file=file,
-                key=f"{key}.{k}",
-                expected="one of: " + ", ".join(sorted(names)),
-            )
+    check_keys(data, {f.name: False for f in attrs.fields(SolverOptions)}, file, prefix=f"{key}.")
     for name in ("ipopt", "regularisation"):
         value = data.get(name, {})
         if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
