@@ -23,21 +23,27 @@ def _runs(runs: dict[str, dict[str, np.ndarray]]):
         yield label, tab, STYLES[k % len(STYLES)]
 
 
+def _stacked(runs: dict[str, Any], out: Path, name: str, panels: list[tuple[str, float, str]]) -> Path:
+    """One panel per ``(column, scale, y label)`` against distance, every run in its line style."""
+    plt = pyplot()
+    fig, ax = plt.subplots(len(panels), 1, figsize=(9, 3 * len(panels)), sharex=True)
+    for label, t, ls in _runs(runs):
+        for a, (column, scale, _) in zip(ax, panels):
+            a.plot(t["s"], scale * np.asarray(t[column]), "k" + ls, label=label)
+    for a, (_, _, ylabel) in zip(ax, panels):
+        a.set_ylabel(ylabel)
+        a.grid(alpha=0.3)
+    ax[-1].set_xlabel("distance s (m)")
+    ax[0].legend()
+    fig.tight_layout()
+    return save_figure(fig, out / name)
+
+
 def speed_and_power(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 6: speed and engine power against distance."""
-    plt = pyplot()
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    for label, t, ls in _runs(runs):
-        ax[0].plot(t["s"], t["u"], "k" + ls, label=label)
-        ax[1].plot(t["s"], t["engine_power"] / 1e3, "k" + ls, label=label)
-    ax[0].set_ylabel("speed (m/s)")
-    ax[1].set_ylabel("engine power (kW)")
-    ax[1].set_xlabel("distance s (m)")
-    ax[0].legend()
-    for a in ax:
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    return save_figure(fig, out / "fig06_speed_power.png")
+    return _stacked(
+        runs, out, "fig06_speed_power.png", [("u", 1.0, "speed (m/s)"), ("engine_power", 1e-3, "engine power (kW)")]
+    )
 
 
 def racing_line(
@@ -98,53 +104,30 @@ def tyre_forces(runs: dict[str, Any], out: Path) -> Path:
 
 def ride_heights(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 9: front (P5) and rear (mean of P3, P4) ride heights."""
-    plt = pyplot()
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    for label, t, ls in _runs(runs):
-        ax[0].plot(t["s"], 1e3 * t["rear_ride_height"], "k" + ls, label=label)
-        ax[1].plot(t["s"], 1e3 * t["front_ride_height"], "k" + ls, label=label)
-    ax[0].set_ylabel("rear ride height (mm)")
-    ax[1].set_ylabel("front ride height (mm)")
-    ax[1].set_xlabel("distance s (m)")
-    ax[0].legend()
-    for a in ax:
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    return save_figure(fig, out / "fig09_ride_heights.png")
+    return _stacked(
+        runs,
+        out,
+        "fig09_ride_heights.png",
+        [("rear_ride_height", 1e3, "rear ride height (mm)"), ("front_ride_height", 1e3, "front ride height (mm)")],
+    )
 
 
 def sideslip_and_roll(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 10: side-slip and chassis roll angles."""
-    plt = pyplot()
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    for label, t, ls in _runs(runs):
-        ax[0].plot(t["s"], np.degrees(t["sideslip"]), "k" + ls, label=label)
-        ax[1].plot(t["s"], np.degrees(t["roll"]), "k" + ls, label=label)
-    ax[0].set_ylabel("side-slip (deg)")
-    ax[1].set_ylabel("roll (deg)")
-    ax[1].set_xlabel("distance s (m)")
-    ax[0].legend()
-    for a in ax:
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    return save_figure(fig, out / "fig10_sideslip_roll.png")
+    deg = 180.0 / np.pi
+    return _stacked(
+        runs, out, "fig10_sideslip_roll.png", [("sideslip", deg, "side-slip (deg)"), ("roll", deg, "roll (deg)")]
+    )
 
 
 def aero_forces(runs: dict[str, Any], out: Path) -> Path:
     """Fig. 11: drag, downforce and side force (N)."""
-    plt = pyplot()
-    fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    for label, t, ls in _runs(runs):
-        ax[0].plot(t["s"], t["drag"], "k" + ls, label=label)
-        ax[1].plot(t["s"], t["downforce"], "k" + ls, label=label)
-        ax[2].plot(t["s"], t["side_force"], "k" + ls, label=label)
-    for a, name in zip(ax, ("drag (N)", "downforce (N)", "side force (N)")):
-        a.set_ylabel(name)
-        a.grid(alpha=0.3)
-    ax[2].set_xlabel("distance s (m)")
-    ax[0].legend()
-    fig.tight_layout()
-    return save_figure(fig, out / "fig11_aero_forces.png")
+    return _stacked(
+        runs,
+        out,
+        "fig11_aero_forces.png",
+        [("drag", 1.0, "drag (N)"), ("downforce", 1.0, "downforce (N)"), ("side_force", 1.0, "side force (N)")],
+    )
 
 
 def aero_coefficients(runs: dict[str, Any], out: Path) -> Path:
