@@ -199,23 +199,9 @@ class Track:
                 except ConfigError as exc:
                     head = (exc.key or "").split(".")[0].split("[")[0]
                     if head in ("s", "theta", "mu", "phi", "turns", "origin"):
-                        raise ConfigError(
-                            exc.reason,
-                            file=self.file,
-                            key=f"centre_line.{exc.key}",
-                            expected=exc.expected,
-                            found=exc.found,
-                            has_found=exc.found is not None,
-                        ) from None
+                        raise exc.at(self.file, "centre_line") from None
                     if head in ("a2", "a3", "a4"):
-                        raise ConfigError(
-                            exc.reason,
-                            file=self.file,
-                            key=f"{key}.{exc.key}",
-                            expected=exc.expected,
-                            found=exc.found,
-                            has_found=exc.found is not None,
-                        ) from None
+                        raise exc.at(self.file, key) from None
                     raise
         return self._cache[ck]
 
