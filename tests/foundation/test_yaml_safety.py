@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import random
 
 import pytest
@@ -14,6 +13,7 @@ from racesim import yamlio
 from racesim.car import car_from_mapping
 from racesim.errors import ConfigError
 from racesim.scenario import scenario_from_mapping
+from tests.hardening.strategies import mutate, paths
 
 
 def test_python_tags_are_not_executed():
@@ -90,33 +90,11 @@ def test_random_documents_only_raise_config_error(doc):
             pass
 
 
-def _paths(node, prefix=()):
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield (*prefix, k)
-            yield from _paths(v, (*prefix, k))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            yield (*prefix, i)
-            yield from _paths(v, (*prefix, i))
-
-
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.randoms(use_true_random=False), yaml_values, st.sampled_from(["replace", "delete", "rename"]))
 def test_mutated_car_file_only_raises_config_error(car_file_data, rnd: random.Random, value, action):
-    data = copy.deepcopy(car_file_data)
-    paths = list(_paths(data))
-    path = rnd.choice(paths)
-    parent = data
-    for part in path[:-1]:
-        parent = parent[part]
-    last = path[-1]
-    if action == "replace":
-        parent[last] = value
-    elif action == "delete":
-        del parent[last]
-    elif isinstance(parent, dict):
-        parent[str(last) + "x"] = parent.pop(last)
+    candidates = list(paths(car_file_data, max_list=10**9))  # every path, every list item
+    data = mutate(car_file_data, rnd, value, action, candidates)
     try:
         car_from_mapping(data, file="mutated.yaml")
     except ConfigError:
