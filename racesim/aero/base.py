@@ -52,3 +52,7 @@ class Aero(Component):
     @abstractmethod
     def loads(self, speed: Any, front_ride_height: Any, rear_ride_height: Any, roll: Any, sideslip: Any) -> AeroLoads:
         """Forces and moments (A7)–(A12) at forward speed ``speed`` (m/s)."""
+
+    def constraints(self, front_ride_height: Any, rear_ride_height: Any, roll: Any, sideslip: Any) -> list[Any]:
+        """Path constraints of the lap problem on the map's inputs (``PathConstraint`` list; none here)."""
+        return []

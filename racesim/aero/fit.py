@@ -66,6 +66,7 @@ class AeroFit:
             input_scale=self.scale,
             fit_rms=tuple(self.fits[name].rms for name in COEFFICIENTS),
             fit_samples=self.samples,
+            min_front_ride_height=self.offset[0] - self.scale[0],  # the lowest splitter height sampled
         )
 
     def aero(self, **kwargs: Any) -> PolynomialAero:

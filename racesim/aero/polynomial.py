@@ -120,6 +120,12 @@ class PolynomialAeroParams:
         default=(0, 0, 0, 0, 0, 0),
     )  # fmt: skip
     fit_samples: float = quantity("-", "number of wind-tunnel samples k of the fit (informational)", default=0, lower=0)
+    min_front_ride_height: float = quantity(
+        "m",
+        "lowest splitter height (P5) the lap problem allows, a path constraint: 0 is the road; the shipped car"
+        " uses the wind tunnel's lowest sample, below which the fitted polynomial extrapolates",
+        default=0.0,
+    )
 
     def __attrs_post_init__(self) -> None:
         if any(s <= 0 for s in self.input_scale):
@@ -163,6 +169,13 @@ class PolynomialAero(Aero):
             m_az=q * c.cm_z * p.moment_arm,  # (A12)
             coefficients=c,
         )
+
+    def constraints(self, front_ride_height: Any, rear_ride_height: Any, roll: Any, sideslip: Any) -> list[Any]:
+        """``f_rh - min_front_ride_height >= 0``: the splitter stays above the road / inside the map."""
+        from racesim.powertrains.base import PathConstraint
+
+        clearance = front_ride_height - self.params.min_front_ride_height
+        return [PathConstraint("splitter_clearance", clearance, 0.0, float("inf"), 0.01)]
 
     def fit_range(self) -> list[tuple[float, float]]:
         """``(c_i - s_i, c_i + s_i)`` per input: the data range of a map made by the fitter."""

@@ -10,10 +10,10 @@ Inputs: front ride height ``f`` (splitter, P5) and rear ride height ``r`` (mean 
 roll ``phi`` (positive right side down) and side-slip ``beta = atan(v/u)`` in rad. With
 ``x = f / f_stall`` and ``dr = r - r_0`` (``f_stall = 20 mm``, ``r_0 = 130 mm``):
 
-- front downforce ``CL_f = (0.20 + 0.40 * 2x/(1 + x^2) + 0.8 dr)(1 - 20 phi^2)(1 - 8 beta^2)``:
+- front downforce ``CL_f = (0.10 + 0.20 * 2x/(1 + x^2) + 0.8 dr)(1 - 20 phi^2)(1 - 8 beta^2)``:
   rises as the splitter comes down, peaks at ``f_stall`` and falls below it (the splitter stalls);
-- rear downforce ``CL_r = (0.66 + 1.2 dr - 10 dr^2)(1 - 8 beta^2)``;
-- drag ``C_D = 0.30 + 0.05 (CL_f + CL_r) + 1.5 beta^2 + 2 phi^2 + 0.15 dr``;
+- rear downforce ``CL_r = (0.70 + 1.2 dr - 10 dr^2)(1 - 8 beta^2)``;
+- drag ``C_D = 0.315 + 0.05 (CL_f + CL_r) + 1.5 beta^2 + 2 phi^2 + 0.15 dr``;
 - side force ``C_Y = -0.03 - 1.6 beta (1 + 20 beta^2) - 0.3 phi`` (opposes the side-slip;
   the asymmetric body gives a small leftward force at zero slip);
 - moments in the sign convention of the paper's (44)-(46) about the mass centre, referred to
@@ -25,7 +25,13 @@ roll ``phi`` (positive right side down) and side-slip ``beta = atan(v/u)`` in ra
 
 Then ``CD_x = -C_D`` (drag), ``CD_y = C_Y``, ``CD_z = -(CL_f + CL_r)`` (downforce), as
 :mod:`racesim.aero.base` documents. At ``f = 35 mm, r = 130 mm`` and 70 m/s with
-``rho = 1.156, A_f = 2.24``: ``C_D = 0.360`` (2.28 kN), downforce 7.6 kN, 45 % on the front.
+``rho = 1.156, A_f = 2.24``: ``C_D = 0.364`` (2.31 kN), downforce 6.2 kN, 28 % on the front.
+
+Calibration: the levels are chosen so that the paper's car, with its Appendix 5 springs, rides as
+the paper's Fig. 9 reports: on the straights about 27 mm front / 131 mm rear at 78 m/s (paper:
+35 / 130 mm), in Turns 1-2 about 15 / 116 mm (paper: 25-30 / 115 mm), with a downforce at the
+low end of MODEL_NOTES §9's 6-9 kN. A front-heavier map (45 %) pushes the splitter to the road
+(below the tunnel's 15 mm) in the turns, where the fitted polynomial extrapolates.
 
 Sample design: a full grid, splitter 15-60 mm (7 levels), rear 90-150 mm (5), roll +-2 deg (5),
 side-slip +-4 deg (5), 875 runs. "Measurement" noise: uniform, +-0.002 on force and +-0.001 on
@@ -70,10 +76,10 @@ def true_coefficients(f: np.ndarray, r: np.ndarray, phi: np.ndarray, beta: np.nd
     x = f / F_STALL
     dr = r - R_0
     slip_loss = 1.0 - 8.0 * beta**2
-    cl_f = (0.20 + 0.40 * 2.0 * x / (1.0 + x**2) + 0.8 * dr) * (1.0 - 20.0 * phi**2) * slip_loss
-    cl_r = (0.66 + 1.2 * dr - 10.0 * dr**2) * slip_loss
+    cl_f = (0.10 + 0.20 * 2.0 * x / (1.0 + x**2) + 0.8 * dr) * (1.0 - 20.0 * phi**2) * slip_loss
+    cl_r = (0.70 + 1.2 * dr - 10.0 * dr**2) * slip_loss
     cl = cl_f + cl_r
-    c_d = 0.30 + 0.05 * cl + 1.5 * beta**2 + 2.0 * phi**2 + 0.15 * dr
+    c_d = 0.315 + 0.05 * cl + 1.5 * beta**2 + 2.0 * phi**2 + 0.15 * dr
     c_y = -0.03 - 1.6 * beta * (1.0 + 20.0 * beta**2) - 0.3 * phi
     cm_y = (A * cl_f - B * cl_r) / M_ARM
     y_cp = 0.04 + 2.0 * phi + 0.5 * beta

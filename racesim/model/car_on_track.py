@@ -233,6 +233,7 @@ class CarOnTrack:
             wheels[f"torque_{c}"] = out[f"torque_{c}"]
             wheels[f"omega_{c}"] = out[f"omega_wheel_{c}"]
         constraints = powertrain.constraints(wheels)
+        constraints += aero.constraints(posture.front_ride_height, posture.rear_ride_height, posture.roll, sideslip)
 
         # track limits: lateral offset of each wheel from the centre line (MODEL_NOTES §1)
         hw_left = q[self.local_names.index("half_width_left")]

@@ -25,10 +25,13 @@ Construction (all profiles are smooth steps ``S(x) = x^4 (35 - 84 x + 70 x^2 - 2
   15 m width and the stated banks: their sum is set by ``w (sin bank_turn - sin bank_straight)``
   on both edges plus the camber lift (about 6.3 m here against the paper's 5.80 m), whatever the
   rise; the fit splits the difference (about +0.2 m on each).
-* Camber (curved variant): in Turn 2 and Turn 4 windows, ``d_n m = -c ((n + w)^3 - w^3)`` (w the
-  half-width), i.e. ``a2 = -1.5 c w^2, a3 = -c w, a4 = -c/4``: the slope grows monotonically
-  toward the outside; ``c`` is solved so that the lateral slope at mid-Turn 2 varies by
-  ``camber_variation_deg`` across the width.
+* Camber (curved variant): in Turn 2 and Turn 4 windows, ``d_n m = -c (w^2 n + n^3)`` (w the
+  half-width), i.e. ``a2 = -c w^2 / 2, a3 = 0, a4 = -c/4``: the slope grows monotonically
+  toward the outside (``d_nn m = -c (w^2 + 3 n^2) < 0``) and its departure from the centre-line
+  bank is odd in ``n``, so the flat variant is the cross-section's mean plane: the inside half of
+  the curved road is flatter than the flat road and the outside half steeper (the paper's Fig. 5
+  and its Table 1, where the flat road is not the slower one); ``c`` is solved so that the lateral
+  slope at mid-Turn 2 varies by ``camber_variation_deg`` across the width.
 
 Symbols: ``s`` (m), ``kappa`` plan curvature (1/m), ``h`` elevation (m, up), ``w`` half-width (m).
 """
@@ -176,8 +179,8 @@ def _profiles(lay: Layout, rise: tuple[float, float], camber_c: float, s: np.nda
         "theta": theta,
         "mu": mu,
         "phi": phi,
-        "a2": -1.5 * c * w * w,
-        "a3": -c * w,
+        "a2": -0.5 * c * w * w,
+        "a3": 0.0 * c,
         "a4": -c / 4,
     }
 

@@ -196,7 +196,7 @@ def test_shipped_map_is_physically_plausible():
     assert 0.35 <= -float(ld.coefficients.cd_x) <= 0.40
     assert 6e3 <= down <= 9e3
     front_share = (float(ld.m_ay) + ch.b * down) / ((ch.a + ch.b) * down)  # M_ay = a D_f - b D_r
-    assert 0.35 < front_share < 0.5
+    assert 0.2 < front_share < 0.5  # rear-biased
     downforce = [-float(aero.loads(70.0, f, 0.13, 0.0, 0.0).f_az) for f in (0.060, 0.045, 0.035, 0.025)]
     assert all(b > a for a, b in itertools.pairwise(downforce))
     side = [float(aero.loads(70.0, 0.035, 0.13, 0.0, math.radians(b)).f_ay) for b in (0, 1, 2, 4)]
@@ -224,3 +224,38 @@ def test_wrong_coefficient_count_is_a_config_error(tmp_path):
 def test_params_need_all_six_coefficients():
     with pytest.raises(TypeError):
         PolynomialAeroParams(cd_x=(0.0,) * 35)  # type: ignore[call-arg]
+
+
+def test_shipped_map_rides_at_the_paper_ride_heights():
+    """The map's calibration target (racesim/aero/synthetic.py): with the Appendix 5 springs the car
+    rides near the paper's Fig. 9 heights, 35 mm front / 130 mm rear on the straights, 25-30 / 115 mm in
+    Turns 1-2. A steady straight-line state at 78 m/s and the steady apex of Turn 1-2 (s = 500 m)."""
+    import casadi as ca
+    import numpy as np
+
+    from racesim.model import CarOnTrack
+    from racesim.qss.envelope import _FREE, SteadyStates
+    from racesim.track import load_track
+
+    model = CarOnTrack(CAR, load_track(ROOT / "tracks" / "darlington.yaml").surface("curved"))
+    ss = SteadyStates(model, np.array([1000.0, 500.0]))
+
+    def heights(i, r, speed):
+        x = [0.0] * len(model.states)
+        x[model.states.index["u"]] = speed
+        for k, name in enumerate(_FREE):
+            x[model.states.index[name]] = r["w"][k]
+        out = model.outputs_q_fn(x, r["w"][len(_FREE) :], ca.DM.zeros(len(model.controls)), ss.q[:, i],
+                                 model.parameters)  # fmt: skip
+        names = model.output_names
+        out = np.asarray(out).ravel()
+        return 1e3 * out[names.index("front_ride_height")], 1e3 * out[names.index("rear_ride_height")]
+
+    straight = ss.solve_station(0, speed=78.0)
+    assert straight["success"]
+    front, rear = heights(0, straight, 78.0)
+    assert 25.0 < front < 40.0 and 120.0 < rear < 140.0
+    apex = ss.solve_station(1)
+    assert apex["success"]
+    front_turn, rear_turn = heights(1, apex, apex["y"])
+    assert 10.0 < front_turn < front and 105.0 < rear_turn < 125.0
