@@ -7,6 +7,10 @@ after one spring-rate change (``k_rl`` +5 %).
 
     .venv/bin/python bench/ocp_darlington.py                       # 250 500 1000 2000 intervals
     .venv/bin/python bench/ocp_darlington.py --intervals 500 --surface flat
+    .venv/bin/python bench/ocp_darlington.py --intervals 500 --jit    # compiled derivatives
+
+With ``--jit`` the build column includes the one-off C compilation of the degree-3 interval
+derivatives (about a minute); it is cached by content hash, so later rows and runs load it.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def one(intervals: int, surface: str, warm: bool) -> dict:
+def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     import attrs
 
     from racesim.lap.solve import SolverOptions, guess_from_qss, make_backend
@@ -33,7 +37,7 @@ def one(intervals: int, surface: str, warm: bool) -> dict:
     car = sc.car()
     surf = sc.track().surface(surface)
     model = CarOnTrack(car, surf)
-    opts = attrs.evolve(SolverOptions(), intervals=intervals)
+    opts = attrs.evolve(SolverOptions(), intervals=intervals, jit=jit)
     t0 = time.perf_counter()
     guess, qss_lap = guess_from_qss(model, opts.qss_step)
     qss_wall = time.perf_counter() - t0
@@ -69,12 +73,15 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--intervals", type=int, nargs="+", default=[250, 500, 1000, 2000])
     ap.add_argument("--surface", choices=["flat", "curved"], default="curved")
+    ap.add_argument(
+        "--jit", action="store_true", help="compile the interval derivatives (cached; see SolverOptions.jit)"
+    )
     ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.one:
-        print(json.dumps(one(args.intervals[0], args.surface, warm=True)))
+        print(json.dumps(one(args.intervals[0], args.surface, warm=True, jit=args.jit)))
         return 0
-    print(f"minimum-lap-time solve, synthetic Darlington, {args.surface} surface, LGR degree 3")
+    print(f"minimum-lap-time solve, synthetic Darlington, {args.surface} surface, LGR degree 3, jit={args.jit}")
     head = (
         f"{'N':>5} {'vars':>7} {'build s':>8} {'solve s':>8} {'iters':>6} {'s/iter':>7} {'lap s':>7} "
         f"{'warm s':>7} {'w.iters':>7} {'peak MiB':>9} status"
@@ -82,7 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     print(head)
     for n in args.intervals:
         proc = subprocess.run(
-            [sys.executable, __file__, "--one", "--surface", args.surface, "--intervals", str(n)],
+            [sys.executable, __file__, "--one", "--surface", args.surface, "--intervals", str(n)]
+            + (["--jit"] if args.jit else []),
             capture_output=True,
             text=True,
         )

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 from pathlib import Path
+from typing import Any
 
 from racesim.outdir import prepare_output_dir
 from racesim.yamlio import atomic_write_text
@@ -12,6 +14,7 @@ from racesim.yamlio import atomic_write_text
 NAME = "solve"
 HELP = "minimum-lap-time optimal control (LGR collocation + IPOPT) on the scenario's track"
 EXIT_NOT_CONVERGED = 3
+EXIT_INTERRUPTED = 130
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -50,6 +53,31 @@ def options_from(args: argparse.Namespace, scenario) -> object:
 
 
 def run(args: argparse.Namespace) -> int:
+    from racesim.sim.interrupts import SignalGuard
+
+    # SIGINT/SIGTERM from the very start: while loading, guessing or building they raise (the CLI exits
+    # 130); during IPOPT the solver stops at its next iteration and its last iterate is written
+    # (marked incomplete); while results are written they are deferred, so a result set is never cut.
+    with SignalGuard(hook=False) as guard:
+        try:
+            return _run(args, guard)
+        except KeyboardInterrupt:
+            guard.caught()
+            raise
+
+
+@contextlib.contextmanager
+def _deferred(guard: Any) -> Any:
+    guard.set_mode("defer")
+    try:
+        yield
+    finally:
+        guard.mode = "raise"
+    if guard.stopped():
+        raise KeyboardInterrupt
+
+
+def _run(args: argparse.Namespace, guard: Any) -> int:
     from racesim.lap import figures
     from racesim.lap.solve import solve_scenario
     from racesim.scenario import load_scenario
@@ -76,9 +104,19 @@ def run(args: argparse.Namespace) -> int:
         if warm is not None and len(kinds) > 1 and (warm / kind).is_dir():
             warm = warm / kind
         res = solve_scenario(
-            sc, kind, folder, opts=opts, warm_start=warm, progress=lambda line: print(line, flush=True)
+            sc,
+            kind,
+            folder,
+            opts=opts,
+            warm_start=warm,
+            progress=lambda line: print(line, flush=True),
+            writing=_deferred(guard),
         )
-        figures.write_all({kind: res.table}, folder, res.model.surface)
+        if res.summary["incomplete"]:
+            print(f"{kind}: interrupted: last iterate written to {folder} (marked incomplete)", flush=True)
+            return EXIT_INTERRUPTED
+        with _deferred(guard):
+            figures.write_all({kind: res.table}, folder, res.model.surface)
         s = res.summary
         state = "converged" if s["converged"] else f"NOT CONVERGED ({s['status']}), last iterate saved"
         print(

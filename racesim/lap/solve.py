@@ -11,6 +11,7 @@ so (``converged: false``); the CLI then exits with code 3.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import time
@@ -49,8 +50,14 @@ class SolverOptions:
     intervals: int = attrs.field(default=250, converter=int)
     degree: int = attrs.field(default=3, converter=int)
     refine: bool = False
+    #: compile the interval derivative functions with the C compiler (cached by content hash in
+    #: ``$RACESIM_CACHE_DIR/ocp``): about a minute once per model structure, then the derivatives
+    #: are evaluated about 5x faster (bench/ocp_darlington.py --jit)
+    jit: bool = False
     mesh_tolerance: float = attrs.field(default=1e-3, converter=float)
     max_degree: int = attrs.field(default=8, converter=int)
+    #: most refinement passes (solves) of ``refine``
+    refine_passes: int = attrs.field(default=12, converter=int)
     max_iter: int = attrs.field(default=1500, converter=int)
     qss_step: float = attrs.field(default=10.0, converter=float)
     output_step: float = attrs.field(default=1.0, converter=float)
@@ -66,6 +73,14 @@ class SolverOptions:
             raise ValueError("solver.max_iter must be between 1 and 1000000")
         if not 1 <= self.degree <= 12:
             raise ValueError("solver.degree must be between 1 and 12")
+
+
+def _finite(value: float) -> bool:
+    """``math.isfinite`` that also answers (False) for an int too large for a float (e.g. ``10**400``)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
@@ -89,23 +104,25 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
                 key=f"{key}.regularisation.{name}",
                 expected="delta_acc, kappa_rate, rear_slip_power",
             )
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value) or value < 0:
             raise ConfigError(
                 "bad value", file=file, key=f"{key}.regularisation.{name}", expected="a finite number >= 0", found=value
             )
     for name, value in data.get("ipopt", {}).items():
-        if (isinstance(value, float) and not math.isfinite(value)) or not isinstance(value, (str, int, float)):
+        if (isinstance(value, (int, float)) and not _finite(value)) or not isinstance(value, (str, int, float)):
             raise ConfigError(
                 "bad value", file=file, key=f"{key}.ipopt.{name}", expected="a finite number or a string", found=value
             )
-    for name in ("intervals", "degree", "max_degree", "max_iter", "mesh_tolerance", "qss_step", "output_step"):
+    for name in ("intervals", "degree", "max_degree", "refine_passes", "max_iter", "mesh_tolerance", "qss_step",
+                 "output_step"):  # fmt: skip
         value = data.get(name)
         if value is not None and (
-            isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0
+            isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value) or value <= 0
         ):
             raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected="a finite number > 0", found=value)
-    if "refine" in data and not isinstance(data["refine"], bool):
-        raise ConfigError("wrong type", file=file, key=f"{key}.refine", expected="true or false", found=data["refine"])
+    for flag in ("refine", "jit"):
+        if flag in data and not isinstance(data[flag], bool):
+            raise ConfigError("wrong type", file=file, key=f"{key}.{flag}", expected="true or false", found=data[flag])
     if "backend" in data and not isinstance(data["backend"], str):
         raise ConfigError(
             "wrong type", file=file, key=f"{key}.backend", expected="a registry key", found=data["backend"]
@@ -158,16 +175,20 @@ def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any) -> Any:
     merged = {**LAP_IPOPT, **opts.ipopt}
     options = {"ipopt.max_iter": opts.max_iter, **{f"ipopt.{k}": v for k, v in merged.items()}}
     refinement = (
-        MeshRefinement(tol=opts.mesh_tolerance, min_degree=opts.degree, max_degree=opts.max_degree)
+        MeshRefinement(
+            tol=opts.mesh_tolerance, min_degree=opts.degree, max_degree=opts.max_degree, max_passes=opts.refine_passes
+        )
         if opts.refine
         else None
     )
+    extra = {"jit": True} if opts.jit else {}  # only a backend that compiles needs to accept it
     return cls(
         model.lap_problem(),
         transcription=Radau(degree=opts.degree, intervals=opts.intervals),
         refinement=refinement,
         options=options,
         progress=progress,
+        **extra,
     )
 
 
@@ -201,8 +222,13 @@ def solve_scenario(
     warm_start: Path | None = None,
     progress: Any = print,
     car: Any = None,
+    writing: Any = None,
 ) -> LapResult:
-    """Solve one surface variant of ``scenario`` into ``out``; returns the result (converged or not)."""
+    """Solve one surface variant of ``scenario`` into ``out``; returns the result (converged or not).
+
+    ``writing`` is an optional context manager entered while the results are written (the CLI passes
+    one that defers SIGINT/SIGTERM, so that an interruption never leaves half a result set).
+    """
     t0 = time.perf_counter()
     car = car or scenario.car()
     surface = scenario.track().surface(surface_kind, direction=scenario.direction)
@@ -248,6 +274,7 @@ def solve_scenario(
     ]
     if not sol.converged:
         comments.append(f"NOT CONVERGED ({sol.status}): this is the last iterate")
-    write_table(out / "solution.csv", table, comments)
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    with writing if writing is not None else contextlib.nullcontext():
+        write_table(out / "solution.csv", table, comments)
+        atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return LapResult(model=model, solution=sol, table=table, summary=summary, qss_lap_s=qss_lap)

@@ -60,8 +60,12 @@ WARM_START_OPTIONS: dict[str, Any] = {
     "ipopt.warm_start_mult_bound_push": 1e-6,
 }
 
-#: primal-only start from an earlier solution (PERF_NOTES: 0.55-0.65x the cold iterations)
-PRIMAL_START_OPTIONS: dict[str, Any] = {"ipopt.mu_init": 1e-3, "ipopt.bound_push": 1e-6, "ipopt.slack_bound_push": 1e-6}
+#: primal-only start from an earlier solution on another mesh: IPOPT's own barrier start. (PERF_NOTES'
+#: ``mu_init = 1e-3`` with tight bound pushes saved iterations on the probe model; on the full car an
+#: interpolated coarse solution is far from feasible on the refined mesh and that start fell into
+#: restoration again and again, while the default start converged: 183 iterations from 60 to 68
+#: hp-refined intervals.)
+PRIMAL_START_OPTIONS: dict[str, Any] = {}
 
 
 class CasadiLGR(OCPBackend):

@@ -5,7 +5,7 @@
   other solvers get a line made by the iteration callback (iter, objective, inf_pr).
 - Every iteration stores the current primal/dual iterate, so a failed or interrupted solve still
   returns its last iterate.
-- SIGINT (Ctrl-C) during the solve sets a flag (the handler is installed for the solve only, main
+- SIGINT (Ctrl-C) or SIGTERM during the solve sets a flag (the handler is installed for the solve only, main
   thread only); the iteration callback then asks the solver to stop, so it returns within one
   iteration. A ``KeyboardInterrupt`` raised by ``progress`` is treated the same way.
 """
@@ -99,11 +99,12 @@ def _sigint_sets(flag_holder: IterationRecorder):
     def handler(signum: int, frame: Any) -> None:
         flag_holder.interrupted = True
 
-    old = signal.signal(signal.SIGINT, handler)
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, old)
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 def run_nlpsol(

@@ -64,7 +64,7 @@ def first(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("sweep")
     sc = _scenario(tmp)
     out = tmp / "out"
-    proc = subprocess.run(_cmd(sc, out, "50750,-1000,60e3"), capture_output=True, text=True, timeout=400)
+    proc = subprocess.run(_cmd(sc, out, "50750,-1000,55e3"), capture_output=True, text=True, timeout=400)
     return sc, out, proc
 
 
@@ -79,12 +79,12 @@ def test_sweep_results_table_best_and_plot(first):
     nominal = json.loads((out / "nominal.json").read_text())
     assert nominal["converged"]
     rows = _rows(out)
-    assert set(rows) == {NOMINAL_K_RL, -1000.0, 60e3}
+    assert set(rows) == {NOMINAL_K_RL, -1000.0, 55e3}
     same = rows[NOMINAL_K_RL]
     assert same["converged"] and same["error"] == ""
     # same NLP and parameters, started at the nominal optimum: the same lap (IPOPT acceptable-level stop)
     assert abs(same["lap_time_s"] - nominal["lap_time_s"]) < 5e-4
-    changed = rows[60e3]
+    changed = rows[55e3]
     assert changed["converged"]
     assert 1e-5 < abs(changed["delta_lap_s"]) < 0.5  # the new k_rl reached the NLP, and moved the lap a little
     assert changed["delta_lap_s"] == pytest.approx(changed["lap_time_s"] - nominal["lap_time_s"], abs=1e-12)
@@ -110,7 +110,7 @@ def test_ctrl_c_keeps_finished_points_and_rerun_solves_only_the_missing(first, t
     out = tmp_path / "out"
     shutil.copytree(done_out, out)  # the earlier points and the nominal are there already
     old_parts = {p.name: p.read_bytes() for p in (out / "parts").glob("*.json")}
-    values = "50750,-1000,60e3,50.5e3,51e3,51.5e3"
+    values = "50750,-1000,55e3,50.5e3,51e3,51.5e3"
     proc = subprocess.Popen(_cmd(sc, out, values), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 200
     while len(list((out / "parts").glob("*.json"))) < 4 and time.monotonic() < deadline and proc.poll() is None:
@@ -149,13 +149,13 @@ def test_point_iteration_limit_gives_unconverged_rows_and_keeps_other_parts(firs
     shutil.copytree(done_out, out)
     before = {p.name for p in (out / "parts").glob("*.json")}
     proc = subprocess.run(
-        [*_cmd(sc, out, "50750,-1000,60e3"), "--point-max-iter", "1"], capture_output=True, text=True, timeout=300
+        [*_cmd(sc, out, "50750,-1000,55e3"), "--point-max-iter", "1"], capture_output=True, text=True, timeout=300
     )
     assert proc.returncode == 0, proc.stderr
     assert "0 already done, 3 to solve" in proc.stdout  # other point settings: the earlier rows do not count
     rows = _rows(out)
     assert len(rows) == 3
-    for k in (NOMINAL_K_RL, 60e3):
+    for k in (NOMINAL_K_RL, 55e3):
         assert not rows[k]["converged"] and rows[k]["iterations"] == 1
         assert rows[k]["status"] == "Maximum_Iterations_Exceeded"
     assert rows[-1000.0]["status"] == "error"
