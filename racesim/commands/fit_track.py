@@ -3,8 +3,11 @@
 The paper's secondary optimal-control problem (Sections 2–3; :mod:`racesim.fitting.ocp`) solved
 with CasADi + IPOPT; IPOPT prints one line per iteration on stdout. Writes the track YAML
 (loadable by :func:`racesim.track.load_track`), ``NAME_fit_report.json`` and
-``NAME_fit_residuals.png`` beside it, atomically and only after the solve: Ctrl-C stops IPOPT,
-leaves no file half-written and exits 130. Survey frames and formats: :mod:`racesim.fitting.survey`.
+``NAME_fit_residuals.png`` beside it, atomically and only after the solve. Ctrl-C or SIGTERM
+(handler installed before the survey is read: :class:`racesim.sim.interrupts.SignalGuard`) stops
+IPOPT at its next iteration, writes the last iterate marked incomplete (``"incomplete": true`` in
+the report, ``# INCOMPLETE`` in the YAML), leaves no file half-written and exits 130; a signal
+before the fit starts exits 130 without writing. Survey frames and formats: :mod:`racesim.fitting.survey`.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from racesim.fitting.run import fit_survey, output_paths
 from racesim.fitting.survey import FORMATS, read_survey
 
 NAME = "fit-track"
+EXIT_INTERRUPTED = 130
 HELP = "fit a track (centre line, widths, camber) to survey data by a secondary OCP"
 
 
@@ -48,6 +52,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import sys
+
+    from racesim.sim.interrupts import SignalGuard
+
+    with SignalGuard() as guard:
+        try:
+            return _run(args, guard)
+        except KeyboardInterrupt:
+            guard.caught()
+            print("racesim fit-track: interrupted before the fit started; nothing written", file=sys.stderr)
+            return EXIT_INTERRUPTED
+
+
+def _run(args: argparse.Namespace, guard) -> int:
+    import sys
+
     sv = read_survey(args.input, args.format, args.boundaries)
     surface = args.surface or ("curved" if sv.cloud is not None else "flat")
     opt = FitOptions(
@@ -67,9 +87,15 @@ def run(args: argparse.Namespace) -> int:
     source = {"input": str(args.input), "format": args.format}
     if args.boundaries:
         source["boundaries"] = str(args.boundaries)
-    rep = fit_survey(sv, opt, args.out, name=args.name, reverse=args.reverse, source=source)
+    guard.set_mode("flag")  # a signal now stops IPOPT at its next iteration; the files still get written whole
+    rep = fit_survey(sv, opt, args.out, name=args.name, reverse=args.reverse, source=source, should_stop=guard.stopped)
     rep.pop("_surface", None)
     paths = output_paths(args.out)
+    if rep["track"] is None:  # interrupted, and the last iterate is not a valid track
+        for w in rep["warnings"]:
+            print(f"warning: {w}")
+        print(f"racesim fit-track: interrupted; wrote {paths['report']} only (incomplete)", file=sys.stderr)
+        return EXIT_INTERRUPTED
     r = rep["residuals"]
     print(
         f"length {rep['length_m']:.3f} m, {rep['nodes']} nodes; IPOPT {rep['ipopt']['status']} in "
@@ -83,4 +109,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"warning: {w}")
     for k in ("track", "report", "png"):
         print(f"wrote {Path(paths[k])}")
+    if rep["incomplete"]:
+        print("racesim fit-track: interrupted; the files hold the last iterate (incomplete)", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0 if rep["ipopt"]["success"] else 3

@@ -2,16 +2,20 @@
 
 Forward time-domain simulation (racesim.sim) with the scenario's ``simulation:`` and ``driver:``
 sections. Writes ``summary.json`` and ``trajectory.csv``; Ctrl-C or SIGTERM stops within a chunk,
-writes the trajectory so far (``"complete": false``) and exits 130.
+writes the trajectory so far (``"complete": false``) and exits 130. The handler
+(:class:`racesim.sim.interrupts.SignalGuard`) is installed before the scenario is loaded, so a
+signal while loading or compiling also exits 130 without a traceback (``summary.json`` says
+``"phase": "setup"`` once the output folder exists). ``summary.json`` is written before
+``trajectory.csv`` (:func:`racesim.sim.output.write_run`).
 """
 
 from __future__ import annotations
 
 import argparse
-import signal
 from pathlib import Path
 
 NAME = "simulate"
+EXIT_INTERRUPTED = 130
 HELP = "forward time-domain simulation with a driver (path_following, replay, open_loop, or your own)"
 
 
@@ -27,6 +31,45 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from racesim.sim.interrupts import SignalGuard
+
+    with SignalGuard() as guard:  # from the very start: Ctrl-C while loading or compiling exits cleanly too
+        state: dict = {}
+        try:
+            return _run(args, guard, state)
+        except KeyboardInterrupt:
+            guard.caught()
+            return _interrupted_in_setup(state)
+
+
+def _interrupted_in_setup(state: dict) -> int:
+    """Ctrl-C/SIGTERM before the simulation started: ``summary.json`` (complete: false) and no trajectory."""
+    import json
+    import sys
+
+    from racesim.yamlio import atomic_write_text
+
+    out = state.get("out")
+    if out is not None:
+        summ = {
+            "complete": False,
+            "stop_reason": "interrupted",
+            "phase": "setup",
+            "lap_time_s": [],
+            "events": [],
+            "simulated_time_s": 0.0,
+            **state.get("extra", {}),
+        }
+        atomic_write_text(out / "summary.json", json.dumps(summ, indent=2) + "\n")
+        print(
+            f"racesim simulate: interrupted during set-up; wrote {out}/summary.json (complete: false)", file=sys.stderr
+        )
+    else:
+        print("racesim simulate: interrupted during set-up; nothing written", file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
+def _run(args: argparse.Namespace, guard, state: dict) -> int:
     import attrs
 
     from racesim import registry
@@ -64,25 +107,19 @@ def run(args: argparse.Namespace) -> int:
     cls = registry.resolve("drivers", name, file=file, key="driver.model")
     driver = cls.from_mapping(section, file=file, key="driver")
     out = prepare_output_dir(Path(args.out), force=args.force)
+    state["out"] = out
+    state["extra"] = {"driver": name, "scenario": str(sc.source), "step_s": opts.step}
     model = CarOnTrack(sc.car(), sc.track().surface(sc.surface, direction=sc.direction))
     print(f"simulate: {sc.name}, driver {name}, step {opts.step * 1e3:g} ms, {opts.method}, laps {int(opts.laps)}")
     sim = Simulator(model, driver, opts)
 
-    stop = {"flag": False}
-
-    def handler(signum, frame):
-        stop["flag"] = True
-
-    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        res = sim.run(
-            should_stop=lambda: stop["flag"],
-            progress=lambda t, s, laps: print(f"  t = {t:7.2f} s  s = {s:9.1f} m  laps {laps}", flush=True),
-        )
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-    summ = write_run(out, res, model.surface, driver=name, scenario=str(sc.source), step_s=opts.step)
+    guard.set_mode("flag")  # from here a signal stops the run at the next chunk and keeps the rows so far
+    res = sim.run(
+        should_stop=guard.stopped,
+        progress=lambda t, s, laps: print(f"  t = {t:7.2f} s  s = {s:9.1f} m  laps {laps}", flush=True),
+    )
+    guard.set_mode("defer")  # never cut the result files half-way
+    summ = write_run(out, res, model.surface, **state["extra"])
     for e in res.events:
         print(f"  event {e.kind} {e.detail} at t = {e.t:.3f} s, s = {e.s:.1f} m")
     laps = ", ".join(f"{x:.3f}" for x in summ["lap_time_s"]) or "none"
@@ -96,4 +133,4 @@ def run(args: argparse.Namespace) -> int:
 
         record_simulation(args.rrd, out, model.surface, reference=args.reference, telemetry=lap, name=sc.name)
         print(f"wrote {args.rrd}")
-    return 0 if res.complete else 130
+    return 0 if res.complete and not guard.stopped() else EXIT_INTERRUPTED

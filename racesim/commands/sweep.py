@@ -76,6 +76,15 @@ def config_from(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
+    """SIGINT and SIGTERM (handler installed first) both raise KeyboardInterrupt in Python code: the runner
+    keeps the finished points and marks the folder interrupted; before the folder opens nothing is written."""
+    from racesim.sim.interrupts import SignalGuard
+
+    with SignalGuard(hook=False):  # SIGTERM behaves as Ctrl-C
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     import sys
 
     from racesim.sweep.runner import format_result, run_sweep

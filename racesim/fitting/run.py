@@ -2,7 +2,8 @@
 
 Outputs beside ``out`` (``tracks/NAME.yaml``): ``NAME_fit_report.json`` and ``NAME_fit_residuals.png``.
 Every file is written atomically (temporary file + rename) and only after the solve, so an
-interrupted fit leaves nothing half-written. The track YAML is written last and is re-loaded
+interrupted fit leaves nothing half-written; a fit stopped by ``should_stop`` (Ctrl-C in
+``racesim fit-track``) writes its last iterate marked incomplete. The track YAML is written last and is re-loaded
 through :func:`racesim.track.load_track` before the report is finalised (the loader's own
 closure check must pass).
 
@@ -70,8 +71,15 @@ def fit_survey(
     reverse: bool = False,
     source: dict[str, Any] | None = None,
     log: Callable[[str], None] = print,
+    should_stop: Callable[[], bool] | None = None,
 ) -> dict[str, Any]:
-    """Fit ``sv`` and write the three files; returns the report mapping."""
+    """Fit ``sv`` and write the three files; returns the report mapping.
+
+    ``should_stop`` (polled every IPOPT iteration, e.g. a Ctrl-C flag) ends the fit early: the
+    files then hold the last iterate and are marked incomplete (report ``"incomplete": true``,
+    a ``# INCOMPLETE`` header and ``generator.incomplete: true`` in the track YAML). If that
+    iterate does not pass the track loader's checks, only the report is written (``"track": null``).
+    """
     t0 = time.perf_counter()
     warnings = list(sv.warnings)
     if reverse:
@@ -89,14 +97,18 @@ def fit_survey(
         f"fit-track: {sv.stations} stations, {0 if sv.cloud is None else len(sv.cloud)} cloud points, "
         f"{g.n} steps of {g.h:.4f} m, surface {opt.surface}"
     )
-    res = fit(sv, g, opt)
-    if not res.success:
+    res = fit(sv, g, opt, should_stop=should_stop)
+    if res.interrupted:
+        warnings.append("INCOMPLETE: the fit was interrupted; the track is the last IPOPT iterate")
+    elif not res.success:
         warnings.append(f"IPOPT did not converge ({res.status}); the track is the last iterate")
     if res.rejected_outside:
         warnings.append(f"{res.rejected_outside} cloud points beyond the boundaries (+{opt.outside_margin} m) rejected")
     paths = output_paths(out)
     track_name = name or paths["track"].stem
     mapping = track_mapping(res, opt, name=track_name, source=dict(source or {}, reverse=bool(reverse)))
+    if res.interrupted:
+        mapping["generator"]["incomplete"] = True
     gap0 = close_exported(mapping)
     if gap0 > 1e-4:
         warnings.append(
@@ -104,22 +116,63 @@ def fit_survey(
             "heading/inclination change of one period per lap"
         )
     # write the YAML to a temporary file first and load it back: the loader's checks must pass
+    from racesim.track import load_track
+
     with tempfile.TemporaryDirectory() as tmp:
         probe = Path(tmp) / "probe.yaml"
         yamlio.dump(probe, mapping)
-        from racesim.track import load_track
-
-        track = load_track(probe)
+        try:
+            track = load_track(probe)
+        except ConfigError as exc:
+            if not res.interrupted:
+                raise
+            return _interrupted_without_track(res, opt, warnings, time.perf_counter() - t0, paths, exc)
         surf = track.surface(opt.surface if opt.surface in track.variants else "flat")
     res_arrays = report.residuals(surf, sv, opt.huber_delta, res.cloud_used)
     rep = _report(res, opt, surf, res_arrays, warnings, time.perf_counter() - t0, paths)
     report.plot_residuals(res_arrays, paths["png"], title=f"{track_name}: fit residuals")
     report.write_json(paths["report"], rep)
     header = f"# Track fitted by 'racesim fit-track' (racesim.fitting); report: {paths['report'].name}\n"
+    if res.interrupted:
+        header += "# INCOMPLETE: the fit was interrupted; this is the last IPOPT iterate, not a converged fit.\n"
     header += "# Inertial axes z DOWN, n positive to the right, angles rad (see racesim/surfaces/base.py).\n"
     yamlio.dump(paths["track"], mapping, header=header)
     rep["_surface"] = surf
     return rep
+
+
+def _interrupted_without_track(
+    res: FitResult, opt: FitOptions, warnings: list[str], total: float, paths: dict[str, Path], exc: ConfigError
+) -> dict[str, Any]:
+    """The report of an interrupted fit whose last iterate is not a loadable track (no YAML, no PNG)."""
+    warnings.append(f"the last iterate is not a valid track file, so none was written ({exc})")
+    rep = {
+        "track": None,
+        "incomplete": True,
+        "length_m": res.length,
+        "nodes": res.n,
+        "step_m": res.h,
+        "surface": opt.surface,
+        "residuals": {},
+        "closure": {},
+        "ipopt": _ipopt(res),
+        "wall_time_s": total,
+        "options": attrs.asdict(opt),
+        "warnings": warnings,
+    }
+    report.write_json(paths["report"], rep)
+    rep["_surface"] = None
+    return rep
+
+
+def _ipopt(res: FitResult) -> dict[str, Any]:
+    return {
+        "status": res.status,
+        "success": res.success,
+        "iterations": res.iterations,
+        "solve_time_s": res.wall_time,
+        "build_time_s": res.build_time,
+    }
 
 
 def _gap(mapping: dict[str, Any], dth: np.ndarray, dmu: np.ndarray) -> np.ndarray:
@@ -183,19 +236,14 @@ def _report(
     summ = report.summary(res_arrays, opt.huber_delta)
     out: dict[str, Any] = {
         "track": paths["track"].name,
+        "incomplete": res.interrupted,
         "length_m": res.length,
         "nodes": res.n,
         "step_m": res.h,
         "surface": opt.surface,
         "residuals": summ,
         "closure": report.closure(surf),
-        "ipopt": {
-            "status": res.status,
-            "success": res.success,
-            "iterations": res.iterations,
-            "solve_time_s": res.wall_time,
-            "build_time_s": res.build_time,
-        },
+        "ipopt": _ipopt(res),
         "wall_time_s": total,
         "cloud": {
             "rejected_outside_boundaries": res.rejected_outside,

@@ -38,12 +38,21 @@ def summary(result: Any, **extra: Any) -> dict[str, Any]:
 
 
 def write_run(out: Path, result: Any, surface: Any, **extra: Any) -> dict[str, Any]:
-    """Write ``trajectory.csv`` and ``summary.json`` into ``out``; returns the summary."""
+    """Write ``summary.json`` and ``trajectory.csv`` into ``out``; returns the summary.
+
+    Order (each file atomic): ``summary.json`` saying ``"complete": false`` first, then
+    ``trajectory.csv``, then (for a complete run only) the final ``summary.json``. So whenever a
+    process dies or is stopped part-way, a ``trajectory.csv`` never stands without a summary that
+    marks it incomplete, and ``"complete": true`` only appears once the trajectory is on disk.
+    """
     header, data = trajectory_table(result, surface)
     comments = ["racesim forward simulation; SI units; x, y, z inertial with z down; fz negative in contact"]
     if not result.complete:
         comments.append("INCOMPLETE: the run was interrupted")
-    atomic_write_text(Path(out) / "trajectory.csv", format_csv(header, data, comments))
     summ = summary(result, **extra)
-    atomic_write_text(Path(out) / "summary.json", json.dumps(summ, indent=2) + "\n")
+    pending = summ if not result.complete else {**summ, "complete": False, "stop_reason": "writing"}
+    atomic_write_text(Path(out) / "summary.json", json.dumps(pending, indent=2) + "\n")
+    atomic_write_text(Path(out) / "trajectory.csv", format_csv(header, data, comments))
+    if result.complete:
+        atomic_write_text(Path(out) / "summary.json", json.dumps(summ, indent=2) + "\n")
     return summ

@@ -139,8 +139,13 @@ def _options(data: Mapping[str, Any], file: str | None, allowed: list[str]) -> d
     if "solver" in data:
         from racesim.lap.solve import solver_options
 
-        solver_options(data["solver"], file, "solver")  # validates the keys and values
-        out["solver"] = dict(data["solver"])
+        try:
+            solver_options(data["solver"], file, "solver")  # validates the keys and values
+        except OverflowError:  # an integer beyond float range (math.isfinite in solver_options overflows)
+            raise ConfigError(
+                "bad value", file=file, key="solver", expected="finite numbers", found="a number out of range"
+            ) from None
+        out["solver"] = dict(data["solver"] or {})  # `solver:` left empty (null) means no overrides
     if "scheduler" in data:
         out["scheduler"] = str(data["scheduler"])
     return out

@@ -6,7 +6,9 @@ start an embedded :class:`distributed.LocalCluster` (processes, ``workers`` x
 ``nominal.npz`` from an earlier run of the same model key), broadcast its NLP vectors, submit one
 task per missing point and write each row the moment it arrives. Ctrl-C cancels the tasks, kills
 the embedded workers (a point in the middle of an IPOPT solve would otherwise finish first) and
-keeps the finished points; the folder is marked ``interrupted``.
+keeps the finished points; the folder is marked ``interrupted``. ``state.json`` says ``running``
+from the moment the folder is opened and gets its final state (complete | interrupted) last, so
+a run stopped anywhere never looks complete.
 """
 
 from __future__ import annotations
@@ -190,6 +192,9 @@ def run_sweep(
     store = Store(out)
     have = store.open(plan, force=force)
     done = {i: have[i] for i in ids if i in have}
+    # until the last line of this function the folder says 'running': whatever stops the run part-way
+    # (Ctrl-C, SIGTERM, a crash) leaves it marked incomplete, with the finished points in parts/
+    store.write_state("running", total=len(points), done=len(done), missing=len(points) - len(done))
     todo = [(i, p) for i, p in zip(ids, points) if i not in done]
     log(
         f"{cfg.name}: {len(points)} points over {', '.join(paths)} ({cfg.method}); "
@@ -282,10 +287,10 @@ def run_sweep(
     store.write_table(rows, paths)
     nominal_summary = {**(nominal.summary if nominal is not None else {}), "values": nominal_values}
     n_failed = sum(_is_failed(r) for r in rows)
-    store.write_state(state, total=len(points), done=len(rows), failed=n_failed, missing=len(points) - len(rows))
     if rows:
         report.sensitivity_plot(rows, paths, nominal_summary, Path(out), title=cfg.name)
     best = report.best_table(rows, paths, cfg.best, Path(out))
+    store.write_state(state, total=len(points), done=len(rows), failed=n_failed, missing=len(points) - len(rows))
     return SweepOutcome(
         state, len(points), len(rows), n_failed, solved_now, rows, nominal_summary, Path(out), best, points_wall
     )

@@ -33,6 +33,8 @@ from racesim.params import close_matches
 
 METHODS = ("grid", "random", "lhs")
 PREFIX = "car."
+#: most points (and values of one dimension) a sweep may have: a bigger request is refused before it is made
+MAX_POINTS = 100_000
 #: mapping keys of the car that are not numeric parameters
 _NOT_PARAMETERS = {"schema_version", "model", "name"}
 
@@ -54,7 +56,7 @@ class Dimension:
 def _number(text: Any, key: str, file: str | None) -> float:
     try:
         value = float(text)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ConfigError("not a number", file=file, key=key, expected="a number", found=text) from None
     if not math.isfinite(value):
         raise ConfigError("not a finite number", file=file, key=key, expected="a finite number", found=text)
@@ -66,8 +68,10 @@ def _count(text: Any, key: str, file: str | None) -> int:
         n = int(str(text))
     except ValueError:
         raise ConfigError("bad count", file=file, key=key, expected="a whole number >= 1", found=text) from None
-    if n < 1:
-        raise ConfigError("bad count", file=file, key=key, expected="a whole number >= 1", found=text)
+    if not 1 <= n <= MAX_POINTS:
+        raise ConfigError(
+            "bad count", file=file, key=key, expected=f"a whole number from 1 to {MAX_POINTS}", found=text
+        )
     return n
 
 
@@ -147,11 +151,16 @@ def points(dims: Sequence[Dimension], method: str = "grid", *, count: int | None
                     expected="start:stop:count or a list",
                     found=f"{d.low}:{d.high}",
                 )
+        total = math.prod(len(d.values) for d in varying)
+        if total > MAX_POINTS:
+            raise ConfigError("too many grid points", key="parameters", expected=f"at most {MAX_POINTS}", found=total)
         combos = itertools.product(*(d.values for d in varying))
         out = [{**fixed, **dict(zip([d.path for d in varying], c))} for c in combos]
     else:
         if count is None or count < 1:
             raise ConfigError(f"method {method} needs a point count", key="count", expected="a whole number >= 1")
+        if count > MAX_POINTS:
+            raise ConfigError("too many points", key="count", expected=f"at most {MAX_POINTS}", found=count)
         for d in varying:
             if not d.is_range:
                 raise ConfigError(

@@ -32,8 +32,8 @@ STOP_WITHIN = 5.0
 class Run:
     """A racesim subprocess whose stdout is read line by line in a thread."""
 
-    def __init__(self, args: list[str], ready: str) -> None:
-        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    def __init__(self, args: list[str], ready: str, env: dict[str, str] | None = None) -> None:
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}
         self.proc = subprocess.Popen([EXE, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
         self.lines: list[str] = []
         self.ready = threading.Event()
