@@ -3,9 +3,11 @@
 Prints the wall time (target <= 30 s) and the accuracy figures against the analytic track
 (targets: centre line RMS <= 5 cm, banking RMS <= 0.2 deg, edge camber RMS <= 0.5 deg, Omega_z RMS
 relative error <= 2 %, half-width RMS <= 5 cm), then fits the public TUM files IMS.csv and
-Norisring.csv (../shared/data/tracks) when present.
+Norisring.csv (../shared/data/tracks) when present. With ``--lap`` it also solves the curved lap
+of scenarios/darlington.yaml on the generating and the fitted track (40 intervals, the procedure of
+racesim.fitting.lapcheck; target |gap| < 0.1 %; about a minute more).
 
-    .venv/bin/python bench/bench_fit_track.py [--out DIR]
+    .venv/bin/python bench/bench_fit_track.py [--out DIR] [--lap]
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ TARGETS = {
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="folder for the fitted tracks and reports (default: a temporary one)")
+    ap.add_argument("--lap", action="store_true", help="also compare the lap on the fitted and generating tracks")
     args = ap.parse_args()
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="bench_fit_"))
     truth = load_track(ROOT / "tracks" / "darlington.yaml").surface("curved")
@@ -60,6 +63,24 @@ def main() -> int:
         tgt = TARGETS.get(k)
         flag = "" if tgt is None else (f"  (target <= {tgt}) " + ("ok" if v <= tgt else "FAIL"))
         print(f"  {k:28s} {v:.4g}{flag}")
+    if args.lap:
+        from racesim.fitting.lapcheck import compare_laps
+        from racesim.lap.solve import SolverOptions
+        from racesim.scenario import load_scenario
+
+        t0 = time.perf_counter()
+        opts = SolverOptions(intervals=40, degree=3, qss_step=50.0, output_step=5.0)
+        lc = compare_laps(load_scenario(ROOT / "scenarios" / "darlington.yaml"), out / "darlington_fit.yaml", out, opts)
+        laps = {
+            k: ", ".join(f"{t:.4f}" + ("" if ok else " (not converged)") + f" <- {src}" for t, ok, src in v)
+            for k, v in lc["laps"].items()
+        }
+        gap = "n/a" if lc["gap"] is None else f"{lc['gap']:+.4%}"
+        print(
+            f"Darlington lap (curved, 40 intervals; each solve <- its start): "
+            f"generating [{laps['truth']}] s, fitted [{laps['fitted']}] s; best {lc['truth_s']:.4f} / "
+            f"{lc['fitted_s']:.4f} s, gap {gap} (target |gap| < 0.1 %), {time.perf_counter() - t0:.0f} s"
+        )
     for name, step in (("IMS", 5.0), ("Norisring", 5.0)):
         path = DATA / f"{name}.csv"
         if not path.is_file():

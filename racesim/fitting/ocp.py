@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from typing import Any
 
 import attrs
@@ -80,8 +81,11 @@ class FitOptions:
     w_centre: float = 1.0  # 1/m^2 per station
     w_edge: float = 1.0
     w_cloud: float = 1.0
-    reg_euler: float = 1e6  # weight of the integrals of theta''^2 and mu''^2, m^3 / rad^2 (cost in m^2)
-    reg_bank: float = 1e4  # the same for phi'' (banking changes faster than the plan curvature)
+    # weight of the integrals of theta''^2 and mu''^2, m^3 / rad^2 (cost in m^2); 3e5 and 1e5 on the synthetic
+    # Darlington: 1e6 / 1e4 gave Omega_z 1.8 % and dOmega_x (= phi'', the road's twist rate, which with n
+    # tilts the path's vertical curvature) 43 % RMS error; these give 1.2 % and 14 %
+    reg_euler: float = 3e5
+    reg_bank: float = 1e5  # the same for phi''
     reg_width: float = 1e5
     reg_camber: float = 1e5
     ridge_camber: float = 1e-4
@@ -125,6 +129,8 @@ class FitResult:
     build_time: float
     cloud_used: np.ndarray | None = attrs.field(eq=False, default=None)  # mask of cloud points fitted
     rejected_outside: int = 0
+    #: True when ``should_stop`` ended the fit (Ctrl-C): the values are the last IPOPT iterate
+    interrupted: bool = False
 
     @property
     def n(self) -> int:
@@ -344,7 +350,16 @@ def build_nlp(sv: Survey, g: Guess, b0: np.ndarray, cloud_mask: np.ndarray | Non
     return {"nlp": nlp, "hess_lag": hess_fn, "lbx": lbx, "ubx": ubx, "x0": x0, "Z0": Z0, "assoc": assoc}
 
 
-def _solve_once(sv: Survey, g: Guess, b0: np.ndarray, cloud_mask: np.ndarray | None, opt: FitOptions) -> tuple:
+def _solve_once(
+    sv: Survey,
+    g: Guess,
+    b0: np.ndarray,
+    cloud_mask: np.ndarray | None,
+    opt: FitOptions,
+    should_stop: Callable[[], bool] | None = None,
+) -> tuple:
+    """One IPOPT solve; with ``should_stop`` an iteration callback stops IPOPT once it returns True
+    and the last iterate is returned (stats ``return_status`` 'interrupted')."""
     t0 = time.perf_counter()
     prob = build_nlp(sv, g, b0, cloud_mask, opt)
     nlp, hess_fn, lbx, ubx, x0, Z0, assoc = (prob[k] for k in ("nlp", "hess_lag", "lbx", "ubx", "x0", "Z0", "assoc"))
@@ -357,19 +372,40 @@ def _solve_once(sv: Survey, g: Guess, b0: np.ndarray, cloud_mask: np.ndarray | N
         "mumps_pivot_order": 6,
         "print_timing_statistics": "no",
     }
-    solver = ca.nlpsol("track_fit", "ipopt", nlp, {"ipopt": ipopt, "print_time": False, "hess_lag": hess_fn})
+    options: dict[str, Any] = {"ipopt": ipopt, "print_time": False, "hess_lag": hess_fn}
+    recorder = None
+    if should_stop is not None:
+        from racesim.ocp.run import IterationRecorder
+
+        def poll(_it: int) -> None:
+            recorder.stop = recorder.stop or bool(should_stop())
+
+        recorder = IterationRecorder(int(nlp["x"].numel()), int(nlp["g"].numel()), 0, line=poll)
+        options["iteration_callback"] = recorder
+        recorder.stop = bool(should_stop())
+    solver = ca.nlpsol("track_fit", "ipopt", nlp, options)
     build = time.perf_counter() - t0
     t1 = time.perf_counter()
     sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0, ubg=0)
     wall = time.perf_counter() - t1
-    stats = solver.stats()
+    stats = dict(solver.stats())
     x = np.asarray(sol["x"]).ravel()
+    if recorder is not None and recorder.stop:
+        stats["return_status"], stats["success"] = "interrupted", False
+        if "x" in recorder.last:
+            x = np.asarray(recorder.last["x"]).ravel()
     Zs = x[: NZ * N].reshape(N, NZ).T + Z0
     return Zs, float(x[-1]), stats, build, wall, assoc
 
 
-def fit(sv: Survey, g: Guess, opt: FitOptions | None = None) -> FitResult:
-    """Solve the fitting OCP from the initial guess ``g`` (see the module docstring)."""
+def fit(
+    sv: Survey, g: Guess, opt: FitOptions | None = None, *, should_stop: Callable[[], bool] | None = None
+) -> FitResult:
+    """Solve the fitting OCP from the initial guess ``g`` (see the module docstring).
+
+    ``should_stop`` (polled every IPOPT iteration) ends the fit early: the result is the last
+    iterate with ``interrupted`` set and status 'interrupted'.
+    """
     opt = opt or FitOptions()
     mask = None
     rejected = 0
@@ -387,12 +423,14 @@ def fit(sv: Survey, g: Guess, opt: FitOptions | None = None) -> FitResult:
     if sv.cloud is not None and opt.huber_start > 1.0:
         stages.insert(0, attrs.evolve(opt, huber_delta=opt.huber_delta * opt.huber_start, tol=max(opt.tol, 1e-5)))
     for stage in stages:
-        Zs, h, stats, build, wall, _assoc = _solve_once(sv, g, b0, mask, stage)
+        Zs, h, stats, build, wall, _assoc = _solve_once(sv, g, b0, mask, stage, should_stop)
         build_total += build
         wall_total += wall
         iters += int(stats.get("iter_count", 0))
         g = Guess(h, Zs[0:3].T, Zs[3], Zs[4], Zs[5], Zs[6], Zs[7], g.turns)
         b0 = Zs[_B]
+        if stats.get("return_status") == "interrupted":
+            break
     status = str(stats.get("return_status", "unknown"))
     if status in ("Invalid_Number_Detected", "Error_In_Step_Computation") or not np.all(np.isfinite(Zs)):
         raise SolveError(f"the fitting NLP failed: IPOPT {status}")
@@ -414,4 +452,5 @@ def fit(sv: Survey, g: Guess, opt: FitOptions | None = None) -> FitResult:
         build_time=build_total,
         cloud_used=mask,
         rejected_outside=rejected,
+        interrupted=status == "interrupted",
     )

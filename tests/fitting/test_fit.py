@@ -19,11 +19,6 @@ ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT.parent / "shared" / "data" / "tracks"
 
 
-@pytest.fixture(scope="module")
-def truth():
-    return load_track(ROOT / "tracks" / "darlington.yaml").surface("curved")
-
-
 def synthetic(truth, tmp: Path, spec: generator.SurveySpec) -> survey.Survey:
     e, c = generator.write(generator.sample(truth, spec), tmp, "dar")
     return survey.read_cloud(c, e)
@@ -92,26 +87,27 @@ def test_reverse_fit_is_the_same_road(truth, tmp_path):
 
 
 @pytest.mark.slow
-def test_darlington_full_accuracy(truth, tmp_path):
-    """The brief's accuracy targets on the synthetic Darlington survey fitted at a 2 m step (about 25 s)."""
-    sv = synthetic(truth, tmp_path, generator.SurveySpec())
-    rep = fit_survey(sv, ocp.FitOptions(step=2.0), tmp_path / "dar.yaml", log=lambda s: None)
+def test_darlington_full_accuracy(truth, darlington_fit):
+    """The brief's accuracy targets on the synthetic Darlington survey fitted at a 2 m step (conftest, about 25 s)."""
+    sv, rep, path = darlington_fit
+    rep = dict(rep)
     surf = rep.pop("_surface")
+    folder = path.parent
     acc = report.accuracy(surf, truth)
     assert acc["centre_rms_m"] <= 0.05
     assert acc["banking_rms_deg"] <= 0.2
     assert acc["edge_camber_left_rms_deg"] <= 0.5 and acc["edge_camber_right_rms_deg"] <= 0.5
     assert acc["omega_z_rel_rms"] <= 0.02
     assert acc["half_width_left_rms_m"] <= 0.05 and acc["half_width_right_rms_m"] <= 0.05
-    on_disk = json.loads((tmp_path / "dar_fit_report.json").read_text())
+    on_disk = json.loads((folder / "dar_fit_report.json").read_text())
     assert on_disk["ipopt"]["status"] == "Solve_Succeeded"
     # 1 % of the cloud are 1 m outliers: the report counts about that many as down-weighted
     n_out = on_disk["cloud"]["down_weighted_outliers"]
     assert 0.008 * len(sv.cloud) < n_out < 0.02 * len(sv.cloud)
     assert on_disk["residuals"]["surface_height"]["rms_inliers_m"] < 0.03
-    assert (tmp_path / "dar_fit_residuals.png").stat().st_size > 10_000
+    assert (folder / "dar_fit_residuals.png").stat().st_size > 10_000
     assert on_disk["closure"]["position_gap_m"] < 1e-3
-    track = load_track(tmp_path / "dar.yaml")
+    track = load_track(path)
     assert set(track.variants) == {"flat", "curved"}
 
 
