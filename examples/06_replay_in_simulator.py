@@ -3,8 +3,9 @@
 Run: ``python examples/06_replay_in_simulator.py [--small]``. Takes the curved-surface
 ``solution.csv`` of example 5 (``05_min_lap_darlington/curved/``) or, when there is none, solves a
 coarse lap first (as example 5's small mode). The :class:`racesim.drivers.replay.Replay` driver
-feeds the solution's steering ``delta(s)`` and wheel slips ``kappa_ij(s)`` forward in distance,
-with small corrections on ``n``, ``chi`` and ``u`` (see its docstring); the simulator
+feeds the solution's steering ``delta(s)`` and wheel slips ``kappa_ij(s)`` (and their recorded rates)
+forward in distance, with a time-varying LQR on the state errors computed from the same model (see
+its docstring); the simulator
 (:class:`racesim.sim.simulator.Simulator`, RK4 over the same CasADi equations as the optimal
 control problem) starts from the solution's state at ``s = 0``. The same as
 ``racesim simulate scenarios/darlington.yaml --driver replay --reference solution.csv``.

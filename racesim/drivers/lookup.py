@@ -70,3 +70,30 @@ class PeriodicTable:
         sp, vp = np.r_[s[1:], s[0] + L], np.r_[v[1:], v[0]]
         sm, vm = np.r_[s[-1] - L, s[:-1]], np.r_[v[-1], v[:-1]]
         return PeriodicTable(s, (vp - vm) / (sp - sm), L, name)
+
+
+class PeriodicVectorTable:
+    """Linear interpolation of ``m`` values per point over one lap of length ``L`` (one CasADi interpolant).
+
+    ``values`` has shape ``(N, m)``; ``table(s)`` returns an ``m``-vector (numpy for a float ``s``).
+    """
+
+    def __init__(self, s: Any, values: Any, length: float, name: str = "lap_vector_table") -> None:
+        s = np.asarray(s, float).ravel()
+        v = np.asarray(values, float)
+        if v.ndim != 2 or len(s) != len(v) or len(s) < 2 or not np.all(np.isfinite(v)):
+            raise ConfigError(f"{name}: need two or more points and an (N, m) array of finite values", found=v.shape)
+        s_w = np.mod(s, length)
+        order = np.argsort(s_w, kind="stable")
+        s_w, v = s_w[order], v[order]
+        keep = np.r_[True, np.diff(s_w) > 1e-9]
+        s_w, v = s_w[keep], v[keep]
+        self.length, self.m = float(length), v.shape[1]
+        xs = np.r_[s_w[-1] - length, s_w, s_w[0] + length]
+        vs = np.vstack([v[-1], v, v[0]])
+        self._fn = ca.interpolant(name, "linear", [list(xs)], vs.ravel().tolist())
+
+    def __call__(self, s: Any) -> Any:
+        sw = s - self.length * ca.floor(s / self.length)
+        out = self._fn(sw)
+        return np.asarray(out).ravel() if isinstance(out, ca.DM) else out

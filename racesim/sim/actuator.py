@@ -3,8 +3,15 @@
 A driver asks for a steer angle and either pedals (``throttle``, ``brake`` in [0, 1]) or
 longitudinal slips directly. Trackers turn those targets into ``delta_acc`` and ``kappa_rate_*``:
 
-* steering, second order: ``delta_acc = w_n^2 (delta_ref - delta) - 2 zeta w_n delta_rate``;
-* slips, first order: ``kappa_rate = (kappa_ref - kappa) / tau``, rates clipped to the layout bounds.
+* steering, second order: ``delta_acc = a_ff + w_n^2 (delta_ref - delta) + 2 zeta w_n (r_ff - delta_rate)``;
+* slips, first order: ``kappa_rate = k_ff + (kappa_ref - kappa) / tau``, rates clipped to the layout bounds.
+
+``r_ff`` (``steer_rate``, rad/s), ``a_ff`` (``steer_acc``, rad/s^2) and ``k_ff`` (``kappa_rate_ij``,
+1/s, slips mode) are optional **feed-forward** targets (zero when a driver gives none): a driver that
+knows how its references move (Replay: the recorded ``delta_rate``, ``delta_acc``, ``kappa_rate_*``)
+tracks them without the trackers' lag. In slips mode the slip targets are clipped to the model's
+state bounds (``racesim.model.layout``: front ``[-0.3, 0]``, rear ``[-0.3, 0.3]``), the same box as
+the optimal-control problem's; ``slip_limit`` bounds the pedal map's targets.
 
 Pedals become wheel force targets through the powertrain (Section 5, MODEL_NOTES §3):
 ``F_rear,drive = throttle P_max / u`` (so the power limit ``u (F_rrx + F_rlx) <= P_max`` holds when
@@ -38,6 +45,11 @@ from racesim.params import quantity
 
 PEDALS = ("steer", "throttle", "brake")
 SLIPS = ("steer", *(f"kappa_{c}" for c in CORNERS))
+#: optional feed-forward targets (zero when the driver returns none), per mode
+FEEDFORWARD = {
+    "pedals": ("steer_rate", "steer_acc"),
+    "slips": ("steer_rate", "steer_acc", *(f"kappa_rate_{c}" for c in CORNERS)),
+}
 
 
 @attrs.frozen
@@ -56,7 +68,11 @@ def _clip(x: Any, lo: Any, hi: Any) -> Any:
 
 
 class Actuator:
-    """``fn(x[12], fz[4], fx[4], vx[4], targets) -> (controls[5], kappa_ref[4])`` (SX) for one mode."""
+    """``fn(x[12], fz[4], fx[4], vx[4], targets) -> (controls[5], kappa_ref[4])`` (SX) for one mode.
+
+    ``targets`` holds :attr:`target_names`: the required ones (:attr:`required`) then the optional
+    feed-forward ones (:attr:`optional`, zero when a driver leaves them out).
+    """
 
     def __init__(self, model: Any, params: ActuatorParams | None = None, mode: str = "pedals") -> None:
         if mode not in ("pedals", "slips"):
@@ -64,7 +80,9 @@ class Actuator:
         self.model = model
         self.params = params or ActuatorParams()
         self.mode = mode
-        self.target_names = PEDALS if mode == "pedals" else SLIPS
+        self.required = PEDALS if mode == "pedals" else SLIPS
+        self.optional = FEEDFORWARD[mode]
+        self.target_names = (*self.required, *self.optional)
         self.fn = self._build()
 
     def _build(self) -> ca.Function:
@@ -77,17 +95,30 @@ class Actuator:
         tg = dict(zip(self.target_names, [T[i] for i in range(T.numel())]))
         wn = 2 * math.pi * p.steer_frequency
         delta_ref = _clip(tg["steer"], -p.steer_limit, p.steer_limit)
-        delta_acc = wn * wn * (delta_ref - x["delta"]) - 2 * p.steer_damping * wn * x["delta_rate"]
+        delta_acc = (
+            tg["steer_acc"]
+            + wn * wn * (delta_ref - x["delta"])
+            + 2 * p.steer_damping * wn * (tg["steer_rate"] - x["delta_rate"])
+        )
         kappa = [x[f"kappa_{c}"] for c in CORNERS]
-        lim = p.slip_limit
+        states, controls = model.sim_states, model.controls
         if self.mode == "slips":
-            ref = [tg[f"kappa_{c}"] for c in CORNERS]
-            ref = [_clip(ref[0], -lim, 0), _clip(ref[1], -lim, 0), _clip(ref[2], -lim, lim), _clip(ref[3], -lim, lim)]
+            ref = []
+            for c in CORNERS:
+                var = states.variables[states.index[f"kappa_{c}"]]
+                ref.append(_clip(tg[f"kappa_{c}"], var.lower, var.upper))
+            ff = [tg[f"kappa_rate_{c}"] for c in CORNERS]
         else:
             ref = self._pedal_slips(kappa, FZ, FX, VX, tg, x["u"])
-        ctrl = {"delta_acc": _clip(delta_acc, -100.0, 100.0)}
+            ff = [0.0] * 4
+
+        def bounded(name: str, value: Any) -> Any:
+            var = controls.variables[controls.index[name]]
+            return _clip(value, var.lower, var.upper)
+
+        ctrl = {"delta_acc": bounded("delta_acc", delta_acc)}
         for i, c in enumerate(CORNERS):
-            ctrl[f"kappa_rate_{c}"] = _clip((ref[i] - kappa[i]) / p.slip_time, -20.0, 20.0)
+            ctrl[f"kappa_rate_{c}"] = bounded(f"kappa_rate_{c}", ff[i] + (ref[i] - kappa[i]) / p.slip_time)
         U = ca.vertcat(*model.controls.pack(ctrl))
         return ca.Function(
             "actuator",

@@ -22,6 +22,9 @@ import numpy as np
 
 from racesim.chassis import CORNERS
 
+#: Newton residual (scaled, :class:`racesim.sim.stepper.StageSolver`) above which a step has failed.
+RESIDUAL_LIMIT = 1e-4
+
 
 @attrs.define
 class Event:
@@ -69,7 +72,11 @@ class EventDetector:
             out[f"tyre_lift:{corner}"] = rows[:, self.fz[j]] > -o.lift_load
         out["loss_of_control:sideslip"] = np.abs(rows[:, c["sideslip"]]) > o.sideslip_limit
         out["loss_of_control:heading"] = np.abs(rows[:, c["chi"]]) > math.pi / 2
-        bad = ~np.all(np.isfinite(rows), axis=1) | (rows[:, c["newton_residual"]] > 1e-4) | (rows[:, c["u"]] < 1.0)
+        bad = (
+            ~np.all(np.isfinite(rows), axis=1)
+            | (rows[:, c["newton_residual"]] > RESIDUAL_LIMIT)
+            | (rows[:, c["u"]] < 1.0)
+        )
         out["solver_failure:step"] = bad
         return out
 
@@ -90,8 +97,12 @@ class EventDetector:
         s = np.r_[rows[:, self.c["s"]], x_next[0] if np.all(np.isfinite(x_next)) else np.nan]
         t = np.r_[rows[:, self.c["time"]], rows[-1, self.c["time"]] + self.h]
         laps_wanted = int(self.opts.laps)
-        for i in range(len(rows)):
-            while np.isfinite(s[i + 1]) and s[i] < self.next_line <= s[i + 1]:
+        with np.errstate(invalid="ignore"):
+            while True:  # vectorised: the first row pair that straddles the next line, one line at a time
+                hit = np.flatnonzero((s[:-1] < self.next_line) & (self.next_line <= s[1:]) & np.isfinite(s[1:]))
+                if not len(hit):
+                    break
+                i = int(hit[0])
                 frac = (self.next_line - s[i]) / (s[i + 1] - s[i])
                 tc = float(t[i] + frac * (t[i + 1] - t[i]))
                 self.crossings.append(tc)

@@ -30,6 +30,7 @@ from racesim.sim.actuator import Actuator, ActuatorParams
 from racesim.sim.compile import compiled
 from racesim.sim.options import SimulationOptions
 from racesim.sim.stepper import StageSolver, idas_integrator, track_data
+from racesim.sim.trim import TRIMMED, Trim
 
 #: Model outputs stored in every trajectory row.
 RECORD_OUTPUTS: tuple[str, ...] = (
@@ -124,6 +125,7 @@ class Simulator:
             *RECORD_PATH,
             "newton_residual",
         ]
+        self.escalated = False  # switched to more Newton iterations (see _escalate)
         self._out_idx = [model.output_names.index(k) for k in RECORD_OUTPUTS]
         self._path_idx = [model.path_names.index(k) for k in RECORD_PATH]
         self._build()
@@ -148,14 +150,18 @@ class Simulator:
     def _targets(self, t: Any, x: Any, out: Any) -> Any:
         state = {n: x[i] for i, n in enumerate(self.state_names)}
         outputs = {n: out[i] for i, n in enumerate(self.model.output_names)}
-        tg = self.driver.targets(t, state, outputs)
-        missing = [k for k in self.actuator.target_names if k not in tg]
+        tg = self._complete(self.driver.targets(t, state, outputs))
+        return ca.vertcat(*[tg[k] for k in self.actuator.target_names])
+
+    def _complete(self, tg: dict[str, Any]) -> dict[str, Any]:
+        """The driver's targets with the optional feed-forward ones set to zero when absent."""
+        missing = [k for k in self.actuator.required if k not in tg]
         if missing:
             raise ConfigError(
                 f"driver {type(self.driver).__name__} returned no '{missing[0]}'",
-                expected="targets " + ", ".join(self.actuator.target_names),
+                expected="targets " + ", ".join(self.actuator.required),
             )
-        return ca.vertcat(*[tg[k] for k in self.actuator.target_names])
+        return {**dict.fromkeys(self.actuator.optional, 0.0), **tg}
 
     def _controls(self, x: Any, out: Any, T: Any) -> tuple[Any, Any]:
         names = self.model.output_names
@@ -222,6 +228,7 @@ class Simulator:
                 fn = step
                 self.steps_per_call = 1
             self.step_fn = compiled(fn) if opts.jit else fn
+            self._fast = self._buffer(self.step_fn) if symbolic else None
         else:
             rec = self._record(Tm, X, u, T, kref, out, q, qs, w1, r1)
             ctrl = ca.Function("sim_control", ins, [u, w1, rec])
@@ -230,10 +237,28 @@ class Simulator:
             self.idas = idas_integrator(self.stage, self.surface, h, {"abstol": tol, "reltol": tol})
             self.steps_per_call = 1
 
+    @staticmethod
+    def _buffer(fn: ca.Function) -> tuple[Any, Any, np.ndarray, list[np.ndarray]] | None:
+        """Zero-copy numeric calls of a one-input Function (``Function.buffer``): inputs and outputs are
+        numpy arrays, no DM conversion per chunk. ``None`` when an output is sparse."""
+        if fn.n_in() != 1 or not all(fn.sparsity_out(i).is_dense() for i in range(fn.n_out())):
+            return None
+        try:
+            buf, call = fn.buffer()
+        except (AttributeError, RuntimeError):
+            return None
+        arg = np.zeros(fn.nnz_in(0))
+        res = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
+        buf.set_arg(0, memoryview(arg))
+        for i, r in enumerate(res):
+            buf.set_res(i, memoryview(r))
+        return buf, call, arg, res
+
     # ------------------------------------------------------------------ running
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """State at the start (``start_s``, ``start_n``, ``start_speed``, yaw rate following the centre line)
-        and consistent loads."""
+        """State at the start (``start_s``, ``start_n``, ``start_speed``; side speed, steer, heading and yaw
+        rate of steady cornering there, :mod:`racesim.sim.trim`, or the driver's own start state) and
+        consistent loads."""
         opts = self.options
         idx = self.model.sim_states.index
         x = np.zeros(self.nx)
@@ -245,14 +270,21 @@ class Simulator:
         x[idx["omega_z"]] = oz * opts.start_speed / (1 - opts.start_n * oz)
         # a driver that follows a recorded lap (Replay) starts on it: its state at start_s
         start = getattr(self.driver, "initial_state", None)
-        if callable(start):
-            for name, value in (start(float(opts.start_s)) or {}).items():
-                if name in idx and name != "s":
-                    x[idx[name]] = value
+        given = dict(start(float(opts.start_s)) or {}) if callable(start) else {}
+        for name, value in given.items():
+            if name in idx and name != "s":
+                x[idx[name]] = value
         m_g = self.model.car.chassis.mass * self.model.car.chassis.g
         w = np.r_[0.0, 0.0, 0.0, -np.full(4, m_g / 4)]
         for _ in range(6):
             w = np.asarray(self.observe_fn(x, w)[0]).ravel()
+        if not any(name in given for name in TRIMMED):
+            # otherwise steady cornering: v, delta, chi, omega_z of the trim (racesim.sim.trim)
+            trimmed = Trim(self.stage, self.surface).solve(x, w)
+            if trimmed is not None:
+                x = trimmed[0]
+                for _ in range(3):
+                    w = np.asarray(self.observe_fn(x, w)[0]).ravel()
         return x, w
 
     def _python_targets(self, t: float, x: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -260,28 +292,29 @@ class Simulator:
         out = np.asarray(out).ravel()
         state = dict(zip(self.state_names, map(float, x)))
         outputs = dict(zip(self.model.output_names, map(float, out)))
-        tg = self.driver.targets(t, state, outputs)
-        try:
-            return np.array([float(tg[k]) for k in self.actuator.target_names]), np.asarray(w1).ravel()
-        except KeyError as exc:
-            raise ConfigError(
-                f"driver {type(self.driver).__name__} returned no {exc}",
-                expected="targets " + ", ".join(self.actuator.target_names),
-            ) from None
+        tg = self._complete(self.driver.targets(t, state, outputs))
+        return np.array([float(tg[k]) for k in self.actuator.target_names]), np.asarray(w1).ravel()
 
     def _chunk(self, x: np.ndarray, w: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """Advance ``steps_per_call`` steps: rows (n x columns) and the new state, loads, time."""
         h = float(self.options.step)
         if self.options.method == "rk4":
             carry0 = np.r_[x, w, t]
+            if self._fast is not None:
+                _, call, arg, (carry_out, rec_out) = self._fast
+                arg[:] = carry0
+                call()
+                carry = carry_out[-len(carry0) :].copy()  # column-major: the last step's carry
+                rows = rec_out.reshape(-1, len(self.columns)).copy()
+                return rows, carry[: self.nx], carry[self.nx : self.nx + 7], float(carry[-1])
             if self.symbolic:
                 carry, rec = self.step_fn(carry0)
-                carry = np.asarray(carry)[:, -1]
+                carry = carry.full()[:, -1]
             else:
                 T, _ = self._python_targets(t, x, w)
                 carry, rec = self.step_fn(carry0, T)
-                carry = np.asarray(carry).ravel()
-            rows = np.asarray(rec).T.reshape(-1, len(self.columns))
+                carry = carry.full().ravel()
+            rows = rec.full().T.reshape(-1, len(self.columns))
             return rows, carry[: self.nx], carry[self.nx : self.nx + 7], float(carry[-1])
         ins = [x, w, t] if self.symbolic else [x, w, t, self._python_targets(t, x, w)[0]]
         u, w1, rec = self.control_fn(*ins)
@@ -294,6 +327,27 @@ class Simulator:
             xn = np.full(self.nx, np.nan)
             wn = w1
         return np.asarray(rec).T.reshape(1, -1), xn, wn, t + h
+
+    def _unconverged(self, rows: np.ndarray) -> bool:
+        """Finite rows whose load solve did not converge within the Newton iterations."""
+        r = rows[:, self.columns.index("newton_residual")]
+        return bool(np.all(np.isfinite(rows)) and np.max(r) > _events.RESIDUAL_LIMIT)
+
+    def _escalate(self) -> bool:
+        """Switch, for the rest of the run, to steps with 3x the Newton iterations (built when first needed):
+        a fast transient (a hard start, a spin) moves the loads further per step than the warm-started
+        iterations follow. ``False`` when already escalated (a failure then is a real one)."""
+        n = int(self.options.newton_iterations)
+        if self.escalated or n >= 20:
+            return False
+        other = Simulator(
+            self.model, self.driver, attrs.evolve(self.options, newton_iterations=min(20, 3 * n)), self.actuator.params
+        )
+        for name in ("stage", "observe_fn", "step_fn", "_fast", "control_fn", "idas", "steps_per_call"):
+            if hasattr(other, name):
+                setattr(self, name, getattr(other, name))
+        self.escalated = True
+        return True
 
     def run(
         self,
@@ -328,6 +382,8 @@ class Simulator:
             if t >= opts.max_time - 1e-12:
                 break
             rows, xn, wn, tn = self._chunk(x, w, t)
+            if self._unconverged(rows) and self._escalate():
+                rows, xn, wn, tn = self._chunk(x, w, t)  # the same chunk with more Newton iterations
             stop_at, why = detector.scan(rows, xn)
             if stop_at is not None:
                 rows = rows[: stop_at + 1]

@@ -19,6 +19,7 @@ from racesim.drivers.open_loop import OpenLoop
 from racesim.drivers.path_following import PathFollowing, PathFollowingParams
 from racesim.drivers.replay import Replay
 from racesim.model import CarOnTrack
+from racesim.qss.envelope import SteadyStates
 from racesim.sim.options import SimulationOptions
 from racesim.sim.output import write_run
 from racesim.sim.simulator import Simulator
@@ -77,14 +78,56 @@ def test_constant_speed_ring_lap_equals_length_over_speed(model):
     assert np.max(np.abs(res.column("n"))) < 0.1
 
 
-def test_too_fast_reference_gives_an_event_not_a_crash(model):
-    """Start at 60 m/s and chase 100 m/s on the 250 m banked ring: beyond the grip, the car lets go."""
-    drv = PathFollowing(PathFollowingParams(speed=100.0))
-    res = Simulator(model, drv, vm(start_speed=60.0, laps=1, max_time=20.0)).run()
+@pytest.fixture(scope="module")
+def tight():
+    """A tighter banked ring (150 m, 24 deg) and its steady cornering limit (QSS apex speed, m/s): on the
+    250 m ring the car is power-limited (apex ~83 m/s) before it runs out of grip, here grip limits it."""
+    m = CarOnTrack(load_car(ROOT / "cars" / "nascar_cup.yaml"), ring(150.0, BANK))
+    apex = SteadyStates(m, np.array([0.0])).solve_station(0)
+    assert apex["success"]
+    return m, apex["y"]
+
+
+def test_too_fast_reference_gives_an_event_not_a_crash(tight):
+    """Start below the ring's cornering limit and chase 1.3 x that limit: the car lets go (off track or
+    loss of control), past the limit speed, with no solver failure on the way."""
+    model, apex = tight
+    drv = PathFollowing(PathFollowingParams(speed=1.3 * apex))
+    res = Simulator(model, drv, vm(start_speed=0.85 * apex, laps=1, max_time=20.0)).run()
     assert res.stop_reason in ("off_track", "loss_of_control")
     kinds = {e.kind for e in res.events}
     assert kinds & {"off_track", "loss_of_control"}
+    assert "solver_failure" not in kinds
     assert res.sim_time < 20.0
+    assert res.column("u").max() > 0.97 * apex  # it went over the limit, it did not spin at the start
+    assert res.column("newton_residual").max() < 1e-4
+
+
+def test_start_at_speed_in_a_banked_turn_is_steady(model):
+    """A start at 80 m/s on the 250 m ring (below its ~83 m/s limit) begins in steady cornering (trim:
+    dv/dt = domega_z/dt = 0, on the line) and holds it: no solver failure, no event, n stays small."""
+    v0 = 80.0
+    sim = Simulator(model, PathFollowing(PathFollowingParams(speed=v0)), vm(start_speed=v0, laps=0, max_time=2.0))
+    x, w = sim.initial_state()
+    idx = model.sim_states.index
+    assert abs(w[1]) < 1e-6 and abs(w[2]) < 1e-6  # dv/dt, domega_z/dt of the start state
+    assert x[idx["delta"]] != 0.0 and abs(math.atan2(x[idx["v"]], v0)) < 0.1
+    res = sim.run()
+    assert res.stop_reason == "max_time" and not res.events
+    assert res.column("newton_residual").max() < 1e-6
+    assert np.max(np.abs(res.column("n"))) < 0.5
+
+
+def test_start_beyond_the_limit_is_a_slide_not_a_solver_failure(model):
+    """At 85 m/s (above the 250 m ring's ~83 m/s limit) there is no trim: the car starts sliding, its loads
+    move faster than two warm-started Newton iterations follow and the simulator re-runs the chunk with
+    more (``escalated``). The run ends in a loss of control, with every load solve converged."""
+    sim = Simulator(model, PathFollowing(PathFollowingParams(speed=85.0)), vm(start_speed=85.0, laps=0, max_time=4.0))
+    res = sim.run()
+    assert sim.escalated
+    assert res.stop_reason == "loss_of_control"
+    assert "solver_failure" not in {e.kind for e in res.events}
+    assert res.column("newton_residual").max() < 1e-4
 
 
 class Coast(Driver):
@@ -127,6 +170,13 @@ def test_fixed_and_variable_step_agree(model):
     assert np.max(np.abs(rk.final_state - ida.final_state) / scale) < 1e-5
 
 
+#: Times (s) where the distance-domain residual is compared: the same physical instants for every step,
+#: so each one's difference-quotient error scales as h^2 d3x/dt3(t). (The worst row over all rows is the
+#: first, t = h, inside the start transient where d3x/dt3 changes fast: that point moves with h and gives
+#: a pre-asymptotic ratio, ~3.4 for h = 10 ms -> 5 ms, against 3.99 at fixed times.)
+COMPARE_TIMES = np.arange(1, 25) * 0.02
+
+
 def _distance_residual(model, h: float) -> float:
     res = Simulator(model, Coast(), vm(step=h, max_time=0.5, laps=0, output_interval=0.0, stop_on=())).run(
         x0=coast_x0(model)
@@ -137,7 +187,8 @@ def _distance_residual(model, h: float) -> float:
     Z = np.column_stack([res.column(f"fz_{c}") for c in ("fr", "fl", "rr", "rl")])
     U = np.column_stack([res.column(n) for n in model.controls.names])
     worst = 0.0
-    for k in range(1, len(s) - 1):
+    for k in np.rint(COMPARE_TIMES / h).astype(int):
+        assert res.column("time")[k] == pytest.approx(k * h)
         xp = (X[k + 1] - X[k - 1]) / (s[k + 1] - s[k - 1])
         q = model.local_data(np.array([s[k]]))
         r = np.asarray(model.dae_fn(X[k], xp, Z[k], U[k], q, model.parameters)).ravel()
@@ -147,7 +198,8 @@ def _distance_residual(model, h: float) -> float:
 
 def test_time_and_distance_domain_forms_agree(model):
     """x'(s) by central differences of a time-domain run satisfies the distance-domain residual (dae_fn):
-    what is left is the difference quotient's O(h^2) error, so halving h divides it by ~4."""
+    what is left is the difference quotient's O(h^2) error, so halving h divides it by ~4 (compared at
+    the same instants, :data:`COMPARE_TIMES`)."""
     coarse, fine = _distance_residual(model, 0.01), _distance_residual(model, 0.005)
     assert fine < 3e-3
     assert 3.5 < coarse / fine < 4.5
