@@ -1,8 +1,11 @@
 """Example 6: replay the optimal lap in the time-domain simulator and compare the laps.
 
-Run: ``python examples/06_replay_in_simulator.py [--small]``. Takes the curved-surface
-``solution.csv`` of example 5 (``05_min_lap_darlington/curved/``) or, when there is none, solves a
-coarse lap first (as example 5's small mode). The :class:`racesim.drivers.replay.Replay` driver
+Run: ``python examples/06_replay_in_simulator.py [--small]``. The reference must be a trajectory of
+the model between its collocation points, i.e. a solution refined to the mesh tolerance: the example
+takes the curved-surface ``solution.csv`` of example 5 (``05_min_lap_darlington/curved/``) when its
+``mesh_error`` is within 1e-3, else solves one with hp mesh refinement (60 intervals refined to
+1e-3, about ten minutes; ``racesim solve ... --refine``). Small mode solves a coarse 12-interval lap
+instead, which shows what happens with an unrefined reference. The :class:`racesim.drivers.replay.Replay` driver
 feeds the solution's steering ``delta(s)`` and wheel slips ``kappa_ij(s)`` (and their recorded rates)
 forward in distance, with a time-varying LQR on the state errors computed from the same model (see
 its docstring); the simulator
@@ -39,8 +42,11 @@ def reference(small: bool, out) -> tuple:
     import json
 
     folder = _common.examples_out() / "05_min_lap_darlington" / "curved"
-    if (folder / "solution.csv").is_file():
-        print(f"reference: {folder / 'solution.csv'} (from example 5)")
+    refined = (folder / "summary.json").is_file() and (
+        json.loads((folder / "summary.json").read_text()).get("mesh_error") or 1.0
+    ) <= 1e-3
+    if refined and not small:
+        print(f"reference: {folder / 'solution.csv'} (from example 5, refined)")
     else:
         from racesim.lap.solve import SolverOptions, solve_scenario
 
@@ -48,8 +54,9 @@ def reference(small: bool, out) -> tuple:
         folder.mkdir(parents=True, exist_ok=True)
         opts = SolverOptions(intervals=12, max_iter=15, qss_step=50.0, output_step=5.0)
         if not small:
-            opts = attrs.evolve(opts, intervals=120, max_iter=1500, output_step=1.0)
-        print(f"no solution from example 5: solving a coarse lap ({opts.intervals} intervals) into {folder}")
+            opts = attrs.evolve(opts, intervals=60, max_iter=1500, output_step=1.0, refine=True, mesh_tolerance=1e-3)
+        what = "an hp-refined lap (about ten minutes)" if opts.refine else f"a coarse lap ({opts.intervals} intervals)"
+        print(f"solving {what} into {folder}")
         solve_scenario(load_scenario(_common.SCENARIO), "curved", folder, opts=opts, progress=lambda line: None)
     summary = json.loads((folder / "summary.json").read_text())
     state = "converged" if summary["converged"] else f"NOT converged ({summary['status']})"

@@ -151,6 +151,18 @@ class CasadiLGR(OCPBackend):
         sol.history = history
         return sol
 
+    def solve_on_mesh(
+        self,
+        mesh: Mesh,
+        *,
+        guess: InitialGuess | None = None,
+        warm_start: OCPSolution | None = None,
+        parameters: np.ndarray | None = None,
+    ) -> OCPSolution:
+        """One solve on an explicit ``mesh`` (no refinement), from ``guess`` or an earlier solution on any mesh."""
+        p = np.asarray(self.problem.parameters if parameters is None else parameters, dtype=float).reshape(-1)
+        return self._solve_on(mesh, guess, warm_start, p)
+
     def _start(self, nlp: LGRTranscription, guess: InitialGuess | None, warm: OCPSolution | None) -> dict[str, Any]:
         if warm is None:
             X, U, Z = guess_on_mesh(self.problem, nlp.mesh, guess)

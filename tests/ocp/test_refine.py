@@ -64,3 +64,7 @@ def test_refinement_reaches_tolerance_on_sharp_feature() -> None:
     # the coarse starting mesh was visibly wrong
     assert abs(sol.history[0]["J"] - doubled.J) > 100 * tol
     assert sol.J == pytest.approx(doubled.J, rel=1e-6)
+    # the same from the refined solution on an explicit mesh (warm start across meshes)
+    again = CasadiLGR(pb, transcription=Radau(3, 10)).solve_on_mesh(sol.mesh.doubled(), warm_start=sol)
+    assert again.converged and again.mesh.intervals == 2 * sol.mesh.intervals
+    assert again.J == pytest.approx(doubled.J, rel=1e-6)
