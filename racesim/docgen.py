@@ -167,8 +167,26 @@ def parameter_table(cls: type) -> list[str]:
         default = "required" if row["default"] is None else _number(row["default"])
         rows.append([shown, kind, row["units"] or "-", default, row["range"] or "any", row["description"]])
     if not rows:
-        return ["(no parameters)"]
+        return option_table(cls)
     return _table(["key", "type", "units", "default", "range", "description"], rows)
+
+
+def option_table(cls: type) -> list[str]:
+    """Markdown table of an options section whose fields carry ``racesim.option`` metadata."""
+    rows = []
+    for f in attrs.fields(cls):
+        info = f.metadata.get("racesim.option")
+        if info is None:
+            continue
+        if isinstance(f.default, attrs.Factory):  # type: ignore[arg-type]
+            default, kind = "{}", "mapping"
+        else:
+            default = _number(f.default) if isinstance(f.default, float) else f"`{f.default}`"
+            kind = {bool: "true/false", int: "integer", float: "number", str: "text"}[type(f.default)]
+        rows.append([f"`{f.name}`", kind, default, info["valid"] or "any", info["description"]])
+    if not rows:
+        return ["(no parameters)"]
+    return _table(["key", "type", "default", "valid", "description"], rows)
 
 
 def key_table(keys: Mapping[str, Any], notes: Mapping[str, str] | None = None) -> list[str]:

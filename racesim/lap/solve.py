@@ -42,29 +42,50 @@ LAP_IPOPT: dict = {
 }
 
 
+def _doc(description: str, valid: str = "") -> dict[str, Any]:
+    """Field metadata of an options section: its reference-documentation text (``racesim.docgen``)."""
+    return {"racesim.option": {"description": description, "valid": valid}}
+
+
+def _option(default: Any, description: str, kind: type | None = None, valid: str = "") -> Any:
+    """An attrs field of an options section with its reference-documentation text (``docgen``)."""
+    meta = _doc(description, valid)
+    if kind in (int, float):
+        return attrs.field(default=default, converter=kind, metadata=meta)
+    return attrs.field(default=default, metadata=meta)
+
+
 @attrs.frozen
 class SolverOptions:
     """The scenario's ``solver:`` section."""
 
-    backend: str = "casadi_lgr"
-    intervals: int = attrs.field(default=250, converter=int)
-    degree: int = attrs.field(default=3, converter=int)
-    refine: bool = False
-    #: compile the interval derivative functions with the C compiler (cached by content hash in
-    #: ``$RACESIM_CACHE_DIR/ocp``): about a minute once per model structure, then the derivatives
-    #: are evaluated about 5x faster (bench/ocp_darlington.py --jit)
-    jit: bool = False
-    mesh_tolerance: float = attrs.field(default=1e-3, converter=float)
-    max_degree: int = attrs.field(default=8, converter=int)
-    #: most refinement passes (solves) of ``refine``
-    refine_passes: int = attrs.field(default=12, converter=int)
-    max_iter: int = attrs.field(default=1500, converter=int)
-    qss_step: float = attrs.field(default=10.0, converter=float)
-    output_step: float = attrs.field(default=1.0, converter=float)
-    #: IPOPT options (without the ``ipopt.`` prefix) over the lap defaults :data:`LAP_IPOPT`
-    ipopt: dict = attrs.field(factory=dict)
-    #: weights R_i of the cost (Section 5): ``delta_acc``, ``kappa_rate``, ``rear_slip_power`` (see CarOnTrack)
-    regularisation: dict = attrs.field(factory=dict)
+    backend: str = _option("casadi_lgr", "optimal-control backend: a registry key of `racesim.ocp_backends`")
+    intervals: int = _option(250, "mesh intervals (uniform start mesh)", int, "4 to 20000")
+    degree: int = _option(3, "LGR collocation degree per interval", int, "1 to 12")
+    refine: bool = _option(False, "hp mesh refinement (Patterson-Hager-Rao) to `mesh_tolerance`")
+    jit: bool = _option(
+        False,
+        "compile the interval derivatives with the C compiler (cached by content hash in "
+        "`$RACESIM_CACHE_DIR/ocp`): about a minute once, then about 5x faster derivatives",
+    )
+    mesh_tolerance: float = _option(1e-3, "relative collocation error every interval must reach", float, "> 0")
+    max_degree: int = _option(8, "highest degree refinement may raise an interval to (then it splits)", int, "> 0")
+    refine_passes: int = _option(12, "most refinement passes (solves)", int, "> 0")
+    max_iter: int = _option(1500, "IPOPT iteration limit per solve", int, "1 to 1000000")
+    qss_step: float = _option(10.0, "station step of the quasi-steady initial guess, m", float, "> 0")
+    output_step: float = _option(1.0, "row step of `solution.csv`, m", float, "> 0")
+    ipopt: dict = attrs.field(
+        factory=dict,
+        metadata=_doc("IPOPT options (without the `ipopt.` prefix) over the lap defaults `LAP_IPOPT`", "name: value"),
+    )
+    regularisation: dict = attrs.field(
+        factory=dict,
+        metadata=_doc(
+            "weights R_i of the Section 5 cost: `delta_acc` (s^4/rad^2), `kappa_rate` (s^2), `rear_slip_power` "
+            "(W^-2); defaults 1e-3, 1e-3, 1e-11",
+            ">= 0",
+        ),
+    )
 
     def __attrs_post_init__(self) -> None:
         if not 4 <= self.intervals <= 20000:
