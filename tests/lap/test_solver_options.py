@@ -1,0 +1,44 @@
+"""The scenario's ``solver:`` section: bad values are ConfigErrors that name the key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from racesim.errors import ConfigError
+from racesim.lap.solve import SolverOptions, make_backend, solver_options
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize(
+    ("data", "key"),
+    [
+        ({"jit": "yes"}, "solver.jit"),
+        ({"refine": 1}, "solver.refine"),
+        ({"refine_passes": 0}, "solver.refine_passes"),
+        ({"max_iter": 10**400}, "solver.max_iter"),  # too large for a float: no OverflowError escapes
+        ({"ipopt": {"tol": 10**400}}, "solver.ipopt.tol"),
+        ({"regularisation": {"kappa_rate": -1.0}}, "solver.regularisation.kappa_rate"),
+    ],
+)
+def test_bad_solver_values_name_their_key(data, key):
+    with pytest.raises(ConfigError) as err:
+        solver_options(data, "scenario.yaml", "solver")
+    assert err.value.key == key
+
+
+def test_refinement_and_jit_options_reach_the_backend():
+    from racesim.model import CarOnTrack
+    from racesim.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")
+    model = CarOnTrack(sc.car(), sc.track().surface("flat"))
+    opts = solver_options({"intervals": 8, "refine": True, "refine_passes": 3, "mesh_tolerance": 1e-4, "jit": True},
+                          "scenario.yaml", "solver")  # fmt: skip
+    assert isinstance(opts, SolverOptions)
+    backend = make_backend(model, opts, progress=lambda line: None)
+    assert backend.jit is True
+    assert backend.refinement.max_passes == 3 and backend.refinement.tol == 1e-4
+    assert make_backend(model, SolverOptions(intervals=8), progress=lambda line: None).jit is False
