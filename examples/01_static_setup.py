@@ -7,8 +7,8 @@ load cases built from the garage loads ``-M_ij g``:
 
 * garage: the static loads (the posture is zero by construction: the Table A2 heights are the
   garage state);
-* downforce: +4 kN and +8 kN of vertical load on the centre line, 45 % on the front axle (as aero
-  would add). With unequal left and right springs an even left/right split would twist the rigid
+* downforce: +4 kN and +8 kN of vertical load on the centre line, 28 % on the front axle (the
+  shipped aero map's balance). With unequal left and right springs an even left/right split would twist the rigid
   chassis, so each axle's share is split so that the fourth equation (A13) holds and the added
   loads make no roll moment (:func:`downforce_loads`, a 2x2 linear solve);
 * left turn: 3 kN of lateral load transfer to the right-hand wheels, split between the axles in
@@ -37,7 +37,7 @@ PAPER_X = (0.0097592045181563, 0.0367479785516636, 0.0219149014210898, 0.0490871
 PAPER_P = (+0.00574605405375, -0.01226528258583, -0.00803785711365, +0.03167264562873)
 
 
-def downforce_loads(susp, chassis, added: float, front_share: float = 0.45) -> list[float]:
+def downforce_loads(susp, chassis, added: float, front_share: float = 0.28) -> list[float]:
     """Garage loads plus ``added`` N on the centre line, split per corner so that the chassis stays
     co-planar (A13) and the addition has no roll moment: ``a_fr,fl = D_f/2 +- t_f``,
     ``a_rr,rl = D_r/2 +- t_r`` with ``w_f t_f + w_r t_r = 0`` and

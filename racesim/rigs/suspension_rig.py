@@ -23,7 +23,7 @@ def _posture_values(suspension: Any, chassis: Any, fz: list[float]) -> np.ndarra
     return np.array([float(v) for v in (p.front_ride_height, p.rear_ride_height, p.roll, p.pitch, p.heave)])
 
 
-def downforce_loads(suspension: Any, chassis: Any, added: float, front_share: float = 0.45) -> list[float]:
+def downforce_loads(suspension: Any, chassis: Any, added: float, front_share: float = 0.28) -> list[float]:
     """Signed corner loads: static loads plus ``added`` N, ``front_share`` of it on the front axle."""
     base = suspension.static_loads(chassis)
     f, r = 0.5 * added * front_share, 0.5 * added * (1 - front_share)
@@ -68,7 +68,7 @@ def plot(suspension: Any, chassis: Any, out_dir: str | Path, name: str = "suspen
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     ax1.plot(s.added / 1e3, s.downforce[:, 0] * 1e3, label="front ride height (P5)")
     ax1.plot(s.added / 1e3, s.downforce[:, 1] * 1e3, label="rear ride height (P3, P4)")
-    ax1.set(xlabel="added vertical load, 45 % front (kN)", ylabel="mm", title=f"{name}: ride heights")
+    ax1.set(xlabel="added vertical load, 28 % front (kN)", ylabel="mm", title=f"{name}: ride heights")
     ax2.plot(s.transfer / 1e3, np.degrees(s.lateral[:, 2]), label="roll (right down +)")
     ax2.plot(s.transfer / 1e3, np.degrees(s.lateral[:, 3]), label="pitch (nose up +)")
     ax2.set(xlabel="lateral load transfer to the right (kN)", ylabel="deg", title=f"{name}: roll and pitch")
