@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
-from racesim.yamlio import usual_permissions
+from racesim.yamlio import atomic_write
 
 
 def pyplot() -> Any:
@@ -23,20 +21,7 @@ def pyplot() -> Any:
 def save_figure(fig: Any, path: str | Path, *, dpi: int = 110) -> Path:
     """Save ``fig`` as PNG via a temporary file and a rename (never half a picture), then close it."""
     plt = pyplot()
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".png", dir=p.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=dpi, format="png")
-        usual_permissions(tmp)
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"), suffix=".png")
     finally:
         plt.close(fig)
-    return p

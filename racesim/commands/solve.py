@@ -72,7 +72,7 @@ def _deferred(guard: Any) -> Any:
     try:
         yield
     finally:
-        guard.mode = "raise"
+        guard.set_mode("raise")
     if guard.stopped():
         raise KeyboardInterrupt
 

@@ -88,13 +88,9 @@ def summary(res_arrays: dict[str, Any], huber_delta: float) -> dict[str, Any]:
 
 def plot_residuals(res_arrays: dict[str, Any], path: str | Path, title: str = "") -> Path:
     """PNG of every channel's residual along s (atomic write)."""
-    import io
+    from racesim.plotting import pyplot, save_figure
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, axes = plt.subplots(len(res_arrays), 1, figsize=(10, 2.2 * len(res_arrays)), sharex=True, squeeze=False)
     for ax, (name, (s, r)) in zip(axes[:, 0], res_arrays.items()):
         ax.plot(s, r * 100, ".", ms=1.5)
@@ -107,23 +103,7 @@ def plot_residuals(res_arrays: dict[str, Any], path: str | Path, title: str = ""
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    import os
-    import tempfile
-
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(buf.getvalue())
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return p
+    return save_figure(fig, path, dpi=90)
 
 
 def write_json(path: str | Path, data: dict[str, Any]) -> Path:

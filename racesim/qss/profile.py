@@ -55,9 +55,9 @@ class _Envelope:
             guess = self.apex_w[:, i].copy()
             guess[0] *= u / self.u_max[i]
             r = self.ss.solve_station(i, speed=u, maximise=maximise, guess=guess)
-        if not r["success"] and u >= self.u_max[i] * (1.0 - 1e-9):
-            # at the apex speed the steady apex state (zero acceleration) is the only feasible point, a
-            # degenerate NLP for IPOPT: its answer is known
+        if not r["success"] and maximise and u >= self.u_max[i] * (1.0 - 1e-9):
+            # the largest acceleration at the apex speed is the apex state's zero (the apex is the
+            # fastest steady state); IPOPT can fail on this degenerate NLP, but its answer is known
             return (0.0, self.apex_w[:, i])
         if not r["success"]:
             self.failures += 1

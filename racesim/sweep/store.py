@@ -18,14 +18,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 from racesim.errors import ConfigError
-from racesim.yamlio import atomic_write_text
+from racesim.yamlio import atomic_write, atomic_write_text
 
 PLAN = "sweep.json"
 PARTS = "parts"
@@ -125,15 +123,7 @@ class Store:
         schema = pa.schema([(c, types[c]) for c in columns])
         table = pa.Table.from_pylist(clean, schema=schema)
         target = self.path / "results.parquet"
-        fd, tmp = tempfile.mkstemp(prefix=".results.", suffix=".parquet", dir=self.path)
-        os.close(fd)
-        try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, target)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return target
+        return atomic_write(target, lambda tmp: pq.write_table(table, tmp), suffix=".parquet")
 
     def write_state(self, state: str, **counts: Any) -> None:
         atomic_write_text(self.path / "state.json", _json({"state": state, **counts}))

@@ -32,6 +32,7 @@ import attrs
 import numpy as np
 
 from racesim.sweep import spec as _spec
+from racesim.yamlio import atomic_write
 
 #: model key -> _Entry, per worker process (a sweep uses one key; keep a couple for reuse)
 CACHE: dict[str, Any] = {}
@@ -82,16 +83,9 @@ class NominalData:
     summary: dict[str, Any]
 
     def save(self, path: Path) -> None:
-        tmp = path.with_name(f".{path.name}.tmp.npz")
-        np.savez(
-            tmp,
-            w=self.w,
-            lam_x=self.lam_x,
-            lam_g=self.lam_g,
-            parameters=self.parameters,
-            meta=np.array(json.dumps({"key": self.key, "summary": self.summary})),
-        )
-        os.replace(tmp, path)
+        meta = np.array(json.dumps({"key": self.key, "summary": self.summary}))
+        arrays = {"w": self.w, "lam_x": self.lam_x, "lam_g": self.lam_g, "parameters": self.parameters, "meta": meta}
+        atomic_write(path, lambda tmp: np.savez(tmp, **arrays), suffix=".npz")
 
     @classmethod
     def load(cls, path: Path) -> NominalData | None:
