@@ -95,7 +95,10 @@ def parse_values(path: str, spec: Any, *, file: str | None = None, key: str | No
                 return Dimension(path, low=lo, high=hi)
             n = _count(parts[2], key, file)
             return Dimension(path, values=tuple(float(v) for v in np.linspace(lo, hi, n)))
-        return Dimension(path, values=tuple(_number(v, key, file) for v in text.split(",") if v.strip()))
+        values = tuple(_number(v, key, file) for v in text.split(",") if v.strip())
+        if not values:
+            raise ConfigError("no values", file=file, key=key, expected="at least one value", found=spec)
+        return Dimension(path, values=values)
     if isinstance(spec, Sequence):
         if not spec:
             raise ConfigError("no values", file=file, key=key, expected="at least one value")

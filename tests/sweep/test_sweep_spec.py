@@ -130,6 +130,12 @@ def test_bad_sweep_file_names_the_key(tmp_path):
     yamlio.dump(path, {"schema_version": 1, "scenario": str(ROOT / "scenarios" / "darlington.yaml")})
     with pytest.raises(ConfigError, match="parameters"):
         load_sweep(path)
+    for empty in ("", " , "):  # a values string with no number in it: no points, so refused
+        yamlio.dump(path, {"schema_version": 1, "scenario": str(ROOT / "scenarios" / "darlington.yaml"),
+                           "parameters": {"car.suspension.k_rl": empty}})  # fmt: skip
+        with pytest.raises(ConfigError, match="no values") as err:
+            load_sweep(path)
+        assert err.value.key.endswith("car.suspension.k_rl")
 
 
 def test_cli_unknown_path_exits_2_with_close_matches(capsys, tmp_path):
