@@ -1,7 +1,9 @@
 """Benchmark of the minimum-lap-time solve on the synthetic Darlington (issue [F]).
 
 Prints, for the full model on the chosen surface: NLP build time, cold solve time (initial
-guess from the quasi-steady lap, whose time is listed apart), iterations, lap time, peak
+guess from the quasi-steady lap, whose time is listed apart; the cold start first solves the
+``solver.coarse_intervals`` mesh, 60 by default, and the solve time and iterations add up both
+passes, listed one by one; ``s/iter`` is the final pass's), iterations, lap time, peak
 memory (each configuration in its own process, so the peak is its own), and a warm re-solve
 after one spring-rate change (``k_rl`` +5 %).
 
@@ -43,14 +45,17 @@ def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     qss_wall = time.perf_counter() - t0
     backend = make_backend(model, opts, progress=lambda line: None)
     build = backend.build()
+    t1 = time.perf_counter()
     sol = backend.solve(guess)
+    solve_wall = time.perf_counter() - t1  # all passes, with the coarse mesh's build
     row = {
         "intervals": intervals,
         "nlp_variables": len(sol.w) if getattr(sol, "w", None) is not None else None,
         "build_s": build,
-        "solve_s": sol.solve_time,
+        "solve_s": solve_wall,
         "iterations": sol.iterations,
-        "s_per_iter": sol.solve_time / max(sol.iterations, 1),
+        "s_per_iter": sol.history[-1]["solve_s"] / max(sol.history[-1]["iterations"], 1),
+        "passes": [(h["intervals"], h["iterations"], round(h["solve_s"], 1)) for h in sol.history],
         "status": sol.status,
         "lap_s": float(sol.final("t")),
         "J": float(sol.J),
@@ -103,7 +108,10 @@ def main(argv: list[str] | None = None) -> int:
             f"{r['iterations']:>6} {r['s_per_iter']:>7.3f} {r['lap_s']:>7.3f} {r.get('warm_solve_s', 0):>7.1f} "
             f"{r.get('warm_iterations', 0):>7} {r['peak_MiB']:>9.0f} {r['status']}"
         )
-        print(f"      (quasi-steady initial guess: {r['qss_s']:.1f} s wall, QSS lap {r['qss_lap_s']:.3f} s)")
+        passes = ", ".join(f"{n_} intervals {it} it {t:.1f} s" for n_, it, t in r["passes"])
+        cold = r["qss_s"] + r["build_s"] + r["solve_s"]
+        print(f"      cold in all {cold:.1f} s = quasi-steady guess {r['qss_s']:.1f} s (QSS lap {r['qss_lap_s']:.3f} s)"
+              f" + build + solve; passes: {passes}")  # fmt: skip
     return 0
 
 

@@ -12,6 +12,7 @@ so (``converged: false``); the CLI then exits with code 3.
 from __future__ import annotations
 
 import contextlib
+import inspect
 import json
 import math
 import time
@@ -62,6 +63,13 @@ class SolverOptions:
     backend: str = _option("casadi_lgr", "optimal-control backend: a registry key of `racesim.ocp_backends`")
     intervals: int = _option(250, "mesh intervals (uniform start mesh)", int, "4 to 20000")
     degree: int = _option(3, "LGR collocation degree per interval", int, "1 to 12")
+    coarse_intervals: int = _option(
+        60,
+        "continuation of a cold start: first solve this many uniform intervals from the quasi-steady guess, "
+        "then start `intervals` from that solution (used when `intervals` is larger; 0 turns it off)",
+        int,
+        "0 to 20000",
+    )
     refine: bool = _option(False, "hp mesh refinement (Patterson-Hager-Rao) to `mesh_tolerance`")
     jit: bool = _option(
         False,
@@ -94,6 +102,8 @@ class SolverOptions:
             raise ValueError("solver.max_iter must be between 1 and 1000000")
         if not 1 <= self.degree <= 12:
             raise ValueError("solver.degree must be between 1 and 12")
+        if not 0 <= self.coarse_intervals <= 20000 or 0 < self.coarse_intervals < 4:
+            raise ValueError("solver.coarse_intervals must be 0 or between 4 and 20000")
 
 
 def _finite(value: float) -> bool:
@@ -141,6 +151,12 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
             isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value) or value <= 0
         ):
             raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected="a finite number > 0", found=value)
+    value = data.get("coarse_intervals")
+    if value is not None and (
+        isinstance(value, bool) or not isinstance(value, int) or not (value == 0 or 4 <= value <= 20000)
+    ):
+        raise ConfigError("bad value", file=file, key=f"{key}.coarse_intervals",
+                          expected="0 (off) or a whole number from 4 to 20000", found=value)  # fmt: skip
     for flag in ("refine", "jit"):
         if flag in data and not isinstance(data[flag], bool):
             raise ConfigError("wrong type", file=file, key=f"{key}.{flag}", expected="true or false", found=data[flag])
@@ -202,7 +218,9 @@ def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any) -> Any:
         if opts.refine
         else None
     )
-    extra = {"jit": True} if opts.jit else {}  # only a backend that compiles needs to accept it
+    extra: dict[str, Any] = {"jit": True} if opts.jit else {}  # only a backend that compiles needs to accept it
+    if opts.coarse_intervals and "coarse_intervals" in inspect.signature(cls).parameters:
+        extra["coarse_intervals"] = opts.coarse_intervals  # an optimisation: backends without it start cold
     return cls(
         model.lap_problem(),
         transcription=Radau(degree=opts.degree, intervals=opts.intervals),
@@ -211,6 +229,19 @@ def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any) -> Any:
         progress=progress,
         **extra,
     )
+
+
+def _json_pass(record: dict[str, Any]) -> dict[str, Any]:
+    """One solve pass (coarse start, solve, refinement) with plain JSON values."""
+    out: dict[str, Any] = {}
+    for key, value in record.items():
+        if value is None or isinstance(value, (str, bool)):
+            out[key] = value
+        elif isinstance(value, (int, np.integer)):
+            out[key] = int(value)
+        else:
+            out[key] = float(value)
+    return out
 
 
 def solution_table(model: CarOnTrack, sol: Any, step: float) -> dict[str, np.ndarray]:
@@ -263,9 +294,13 @@ def solve_scenario(
         progress(f"initial guess: quasi-steady lap (stations every {opts.qss_step} m)")
         guess, qss_lap = guess_from_qss(model, opts.qss_step)
         progress(f"quasi-steady lap {qss_lap:.3f} s")
-    backend = make_backend(model, opts, progress)
+    # a solution to start from is already a racing line: no coarse-mesh pass before it
+    backend = make_backend(model, opts if warm_start is None else attrs.evolve(opts, coarse_intervals=0), progress)
     build = backend.build()
     progress(f"NLP built in {build:.2f} s ({opts.intervals} intervals, degree {opts.degree})")
+    coarse = backend.coarse_mesh() if hasattr(backend, "coarse_mesh") else None
+    if coarse is not None:
+        progress(f"cold start: {coarse.intervals} intervals first, then {opts.intervals} from that solution")
     sol = backend.solve(guess)
     table = solution_table(model, sol, opts.output_step)
     lap_time = float(sol.final("t"))
@@ -283,6 +318,7 @@ def solve_scenario(
         "total_wall_s": time.perf_counter() - t0,
         "max_constraint_violation": float(sol.max_violation),
         "mesh_error": float(sol.mesh_error) if sol.mesh_error is not None else None,
+        "passes": [_json_pass(h) for h in getattr(sol, "history", [])],
         "surface": surface_kind,
         "direction": scenario.direction,
         "track": str(scenario.track_path),

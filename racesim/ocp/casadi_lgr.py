@@ -51,21 +51,23 @@ IPOPT_DEFAULTS: dict[str, Any] = {
     "print_time": False,
 }
 
-#: warm start with primal and dual values (same mesh)
+#: warm start with primal and dual values (same mesh, e.g. after a set-up change): start the barrier
+#: near where the earlier solve ended and keep the iterate where it is (k_rl +5 % at 500 intervals:
+#: 17 iterations, against 93 with ``mu_init = 1e-3`` and the monotone barrier)
 WARM_START_OPTIONS: dict[str, Any] = {
     "ipopt.warm_start_init_point": "yes",
+    "ipopt.mu_strategy": "adaptive",
     "ipopt.mu_init": 1e-3,
     "ipopt.warm_start_bound_push": 1e-6,
     "ipopt.warm_start_slack_bound_push": 1e-6,
     "ipopt.warm_start_mult_bound_push": 1e-6,
 }
 
-#: primal-only start from an earlier solution on another mesh: IPOPT's own barrier start. (PERF_NOTES'
-#: ``mu_init = 1e-3`` with tight bound pushes saved iterations on the probe model; on the full car an
-#: interpolated coarse solution is far from feasible on the refined mesh and that start fell into
-#: restoration again and again, while the default start converged: 183 iterations from 60 to 68
-#: hp-refined intervals.)
-PRIMAL_START_OPTIONS: dict[str, Any] = {}
+#: primal-only start from an earlier solution on another mesh (coarse-mesh continuation, refinement
+#: passes): the adaptive barrier (Nocedal-Waechter-Waltz quality function) from ``mu_init = 1e-3``.
+#: The monotone barrier crawled from such a start with the Hessian regularised at nearly every
+#: iteration: 60 -> 150 intervals took 385 iterations monotone and 81 adaptive; 60 -> 500, 154.
+PRIMAL_START_OPTIONS: dict[str, Any] = {"ipopt.mu_strategy": "adaptive", "ipopt.mu_init": 1e-3}
 
 
 class CasadiLGR(OCPBackend):
@@ -88,6 +90,7 @@ class CasadiLGR(OCPBackend):
         mesh: Mesh | None = None,
         jit: bool = False,
         derivatives: str = "interval",
+        coarse_intervals: int = 0,
     ) -> None:
         super().__init__(problem, transcription=transcription, refinement=refinement, options=options,
                          progress=progress)  # fmt: skip
@@ -97,9 +100,13 @@ class CasadiLGR(OCPBackend):
         if derivatives not in ("interval", "casadi"):
             raise ValueError(f"derivatives must be 'interval' or 'casadi', not {derivatives!r}")
         self.derivatives = derivatives
+        #: a cold start first solves this many uniform intervals and starts from that solution (0: off)
+        self.coarse_intervals = int(coarse_intervals)
         self.mesh = mesh or self.transcription.mesh(problem.length)
         self._nlp: LGRTranscription | None = None
         self._solvers: dict[str, Any] = {}
+        #: the transcription (and its solvers) of the mesh used before the current one
+        self._previous: tuple[LGRTranscription, dict[str, Any]] | None = None
 
     # ----------------------------------------------------------------- options
     def default_options(self) -> dict[str, Any]:
@@ -112,10 +119,16 @@ class CasadiLGR(OCPBackend):
 
     # ----------------------------------------------------------------- build
     def transcribe(self, mesh: Mesh) -> LGRTranscription:
+        """The NLP on ``mesh``: the current one, the one before it (kept, e.g. the coarse start's), or a new one."""
         if self._nlp is None or not self._nlp.mesh.same_as(mesh):
-            compiled = self.jit and self.derivatives == "interval" and self.nlp_solver in ("ipopt", "sqpmethod")
-            self._nlp = LGRTranscription(self.problem, mesh, expand=self.expand, compiled=compiled)
-            self._solvers = {}
+            current = (self._nlp, self._solvers) if self._nlp is not None else None
+            if self._previous is not None and self._previous[0].mesh.same_as(mesh):
+                self._nlp, self._solvers = self._previous
+            else:
+                compiled = self.jit and self.derivatives == "interval" and self.nlp_solver in ("ipopt", "sqpmethod")
+                self._nlp = LGRTranscription(self.problem, mesh, expand=self.expand, compiled=compiled)
+                self._solvers = {}
+            self._previous = current
             self.mesh = mesh
         return self._nlp
 
@@ -130,26 +143,44 @@ class CasadiLGR(OCPBackend):
         warm_start: OCPSolution | None = None,
         parameters: np.ndarray | None = None,
     ) -> OCPSolution:
+        """Solve from ``guess`` or ``warm_start``; with ``coarse_intervals`` a cold start goes through a coarse mesh.
+
+        The returned solution's ``iterations``, ``build_time`` and ``solve_time`` add up every pass
+        (coarse start, solve, refinement); ``history`` lists the passes one by one.
+        """
         p = np.asarray(self.problem.parameters if parameters is None else parameters, dtype=float).reshape(-1)
-        if self.refinement is None:
-            return self._solve_on(self.mesh, guess, warm_start, p)
         ref = self.refinement
-        mesh = warm_start.mesh if warm_start is not None else self.mesh
         history: list[dict[str, Any]] = []
+        mesh = warm_start.mesh if warm_start is not None and ref is not None else self.mesh
+        coarse = self.coarse_mesh() if warm_start is None else None
+        if coarse is not None:
+            start = self._solve_on(coarse, guess, None, p)
+            history.append(_pass_record(start))
+            if start.incomplete:
+                return _with_history(start, history)
+            if start.converged:  # else the requested mesh starts from the guess itself
+                warm_start = start
         sol: OCPSolution | None = None
-        for _ in range(ref.max_passes):
-            sol = self._solve_on(mesh, guess if sol is None else None, warm_start if sol is None else sol, p)
-            history.append({"intervals": mesh.intervals, "points": mesh.n_collocation, "J": sol.J,
-                            "iterations": sol.iterations, "mesh_error": sol.mesh_error, "status": sol.status})  # fmt: skip
-            if sol.incomplete or not sol.converged:
+        for _ in range(ref.max_passes if ref is not None else 1):
+            if sol is None:
+                sol = self._solve_on(mesh, guess if warm_start is None else None, warm_start, p)
+            else:
+                sol = self._solve_on(mesh, None, sol, p)
+            history.append(_pass_record(sol))
+            if ref is None or sol.incomplete or not sol.converged:
                 break
             new = refine_mesh(mesh, sol.interval_errors, ref)
             if new is mesh:
                 break
             mesh = new
         assert sol is not None
-        sol.history = history
-        return sol
+        return _with_history(sol, history)
+
+    def coarse_mesh(self) -> Mesh | None:
+        """The continuation mesh of a cold start (``coarse_intervals`` uniform intervals), or None."""
+        if not self.coarse_intervals or self.coarse_intervals >= self.mesh.intervals:
+            return None
+        return Mesh.uniform(self.problem.length, self.coarse_intervals, self.transcription.degree)
 
     def solve_on_mesh(
         self,
@@ -221,3 +252,19 @@ class CasadiLGR(OCPBackend):
             backend=self.key,
             stats={**out["stats"], "log": out["log"]},
         )
+
+
+def _pass_record(sol: OCPSolution) -> dict[str, Any]:
+    """One ``history`` entry: the mesh, cost, effort and outcome of one solve."""
+    return {"intervals": sol.mesh.intervals, "points": sol.mesh.n_collocation, "J": sol.J,
+            "iterations": sol.iterations, "build_s": sol.build_time, "solve_s": sol.solve_time,
+            "mesh_error": sol.mesh_error, "status": sol.status}  # fmt: skip
+
+
+def _with_history(sol: OCPSolution, history: list[dict[str, Any]]) -> OCPSolution:
+    """``sol`` carrying ``history``, with iterations and wall times summed over the passes."""
+    sol.history = history
+    sol.iterations = sum(int(h["iterations"]) for h in history)
+    sol.build_time = sum(float(h["build_s"]) for h in history)
+    sol.solve_time = sum(float(h["solve_s"]) for h in history)
+    return sol

@@ -270,6 +270,8 @@ class LGRTranscription:
         vals = ca.vertcat(*jac_vals, ca.DM.ones(n_per), -ca.DM.ones(n_per))
         jac = self._assemble(rows, cols, vals, (self.ng_total, self.nw))
         g_ev = ca.vertcat(*g_eval, per)
+        if self.compiled:  # the solver evaluates f and g through the compiled interval code as well
+            self.nlp = {"x": w, "p": P, "f": J_eval, "g": g_ev}
         self.jac_g = ca.Function("nlp_jac_g", [w, P], [g_ev, jac], ["x", "p"], ["g", "jac_g_x"])
         # ---- gradient of f (shared end nodes summed)
         gr = np.concatenate(grows)
@@ -300,8 +302,10 @@ class LGRTranscription:
         IPOPT takes ``grad_f``, ``jac_g``, ``hess_lag``; sqpmethod ``jac_fg``, ``hess_lag``; other
         plug-ins get nothing (CasADi then differentiates the mapped graph itself).
         """
+        # compiled f and g have no AD: CasADi must not build its own gradient function of the NLP
+        no_ad = {"no_nlp_grad": True, "calc_lam_p": False} if self.compiled else {}
         if plugin == "ipopt":
-            return {"grad_f": self.grad_f, "jac_g": self.jac_g, "hess_lag": self.hess_lag}
+            return {"grad_f": self.grad_f, "jac_g": self.jac_g, "hess_lag": self.hess_lag, **no_ad}
         if plugin == "sqpmethod":
             w, P = self.nlp["x"], self.nlp["p"]
             f, grad = self.grad_f(w, P)
@@ -314,7 +318,7 @@ class LGRTranscription:
                                   ca.vertcat(hvals, hvals[off.tolist()]), (self.nw, self.nw))  # fmt: skip
             hess = ca.Function("nlp_hess_l", [w, P, lam_f, lam_g], [full], ["x", "p", "lam_f", "lam_g"],
                                ["hess_gamma_x_x"])  # fmt: skip
-            return {"jac_fg": jac_fg, "hess_lag": hess}
+            return {"jac_fg": jac_fg, "hess_lag": hess, **no_ad}
         return {}
 
     @staticmethod

@@ -4,7 +4,8 @@
    load transfer all in, since the steady states are the model's own equations).
 2. Forward pass: ``d(u^2)/ds = 2 a_max(s, u) u / s_dot``, capped by ``u_max``, where ``a_max`` is
    the largest steady acceleration the car can hold at that station and speed (one small
-   steady-state solve per step); two laps so the profile is periodic.
+   steady-state solve per step); up to two laps so the profile is periodic (the second lap stops
+   where it meets the first one's speed: from there on it would repeat it).
 3. Backward pass with the most negative acceleration ``a_min(s, u)``; the profile is the
    minimum of the two passes.
 4. Lap time ``∮ ds / s_dot`` and the steady states along the profile (the initial guess of the
@@ -77,6 +78,7 @@ def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> t
     order = order[k0:] + order[:k0]
     cur = u_max[start]
     prev = None
+    seen = np.zeros(N, dtype=bool)
     for i in order:
         if prev is not None:
             a, w = env(prev, cur, forward)
@@ -85,7 +87,10 @@ def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> t
             step = ds[prev] if forward else ds[i]
             nxt2 = cur * cur + 2.0 * a * step * (1.0 if forward else -1.0)
             cur = min(u_max[i], float(np.sqrt(max(nxt2, 1.0))))
+        if seen[i] and abs(cur - u[i]) <= 1e-12 * u[i]:
+            break  # back at a station with the same speed: the rest of the second lap repeats the first
         u[i] = cur
+        seen[i] = True
         prev = i
     return u, acc, states
 

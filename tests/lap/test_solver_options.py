@@ -18,6 +18,9 @@ ROOT = Path(__file__).resolve().parents[2]
         ({"jit": "yes"}, "solver.jit"),
         ({"refine": 1}, "solver.refine"),
         ({"refine_passes": 0}, "solver.refine_passes"),
+        ({"coarse_intervals": -1}, "solver.coarse_intervals"),
+        ({"coarse_intervals": 2}, "solver.coarse_intervals"),
+        ({"coarse_intervals": 60.5}, "solver.coarse_intervals"),
         ({"max_iter": 10**400}, "solver.max_iter"),  # too large for a float: no OverflowError escapes
         ({"ipopt": {"tol": 10**400}}, "solver.ipopt.tol"),
         ({"regularisation": {"kappa_rate": -1.0}}, "solver.regularisation.kappa_rate"),
@@ -42,3 +45,6 @@ def test_refinement_and_jit_options_reach_the_backend():
     assert backend.jit is True
     assert backend.refinement.max_passes == 3 and backend.refinement.tol == 1e-4
     assert make_backend(model, SolverOptions(intervals=8), progress=lambda line: None).jit is False
+    assert backend.coarse_intervals == SolverOptions().coarse_intervals
+    off = make_backend(model, solver_options({"coarse_intervals": 0}, "s.yaml", "solver"), progress=lambda line: None)
+    assert off.coarse_intervals == 0 and off.coarse_mesh() is None

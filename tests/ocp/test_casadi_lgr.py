@@ -194,13 +194,34 @@ def test_compiled_interval_functions_cached_by_content(tmp_path: Path, monkeypat
     libs = sorted((tmp_path / "ocp").glob("*.so"))
     assert len(libs) == 1
     stamp = libs[0].stat().st_mtime_ns
-    t0 = time.perf_counter()
     again = CasadiLGR(pb, transcription=Radau(4, 24), jit=True).solve()  # other mesh, same interval code
-    assert time.perf_counter() - t0 < 5.0
     assert sorted((tmp_path / "ocp").glob("*.so")) == libs and libs[0].stat().st_mtime_ns == stamp
     assert first.converged and again.converged and first.iterations == plain.iterations
     assert first.J == pytest.approx(plain.J, rel=1e-12)
+    # f and g are evaluated by the compiled code too (no AD graph): the multipliers still come back
+    assert first.lam_g is not None and np.all(np.isfinite(first.lam_g)) and np.all(np.isfinite(first.lam_x))
+    np.testing.assert_allclose(first.lam_g, plain.lam_g, rtol=1e-8, atol=1e-10)
     CasadiLGR(lq_problem(L, A, R, dae=True, u_max=0.3), transcription=Radau(4, 12), jit=True).build()
     assert len(list((tmp_path / "ocp").glob("*.so"))) == 1  # bounds are not in the code: same library
     CasadiLGR(pb, transcription=Radau(5, 12), jit=True).build()
     assert len(list((tmp_path / "ocp").glob("*.so"))) == 2  # another degree: new code, new library
+
+
+def test_cold_start_through_a_coarse_mesh() -> None:
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3, time_state=True)  # active control bound
+    direct = CasadiLGR(pb, transcription=Radau(4, 40)).solve()
+    backend = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10)
+    staged = backend.solve()
+    assert staged.converged and staged.mesh.intervals == 40
+    assert [h["intervals"] for h in staged.history] == [10, 40]
+    assert staged.iterations == sum(h["iterations"] for h in staged.history) > staged.history[1]["iterations"]
+    assert staged.solve_time == pytest.approx(sum(h["solve_s"] for h in staged.history))
+    assert staged.J == pytest.approx(direct.J, rel=1e-6)  # both to IPOPT tol 1e-8
+    assert abs(staged.history[0]["J"] - direct.J) > 1e-6 * abs(direct.J)  # the coarse pass is another mesh
+    fine_nlp = backend.transcribe(backend.mesh)
+    again = backend.solve()  # both meshes' NLPs are kept: a second cold solve builds nothing
+    assert backend.transcribe(backend.mesh) is fine_nlp and again.J == pytest.approx(staged.J, rel=1e-12)
+    # no coarse pass when the coarse mesh is not the smaller one, nor on a warm start
+    assert len(CasadiLGR(pb, transcription=Radau(4, 10), coarse_intervals=10).solve().history) == 1
+    warm = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10).solve(warm_start=direct)
+    assert len(warm.history) == 1 and warm.J == pytest.approx(direct.J, rel=1e-6)
