@@ -12,13 +12,15 @@ Constructor switches: ``expand`` (interval function to SX, default True), ``deri
 (``"interval"``: explicit per-interval Jacobian/Hessian scattered into the NLP, default; ``"casadi"``:
 CasADi AD of the mapped graph), ``jit`` (compile the interval functions with gcc, cached by content
 hash in ``$RACESIM_CACHE_DIR/ocp``; about 2.5x faster derivative evaluation, off by default),
-``warm_duals`` (reuse multipliers when warm-starting on the same mesh), ``mesh`` (explicit Mesh,
-e.g. non-uniform or mixed degree, instead of the transcription's uniform one).
+``warm_duals`` (reuse the multipliers of a warm start: as they are on the same mesh, moved by
+``racesim.ocp.duals`` to another), ``mesh`` (explicit Mesh, e.g. non-uniform or mixed degree,
+instead of the transcription's uniform one), ``coarse_intervals`` (a cold start first solves that
+many uniform intervals, then starts the mesh from that solution; 0, the default here, turns it off).
 
 Options are CasADi ``nlpsol`` options (IPOPT ones prefixed ``ipopt.``) merged over
-:data:`IPOPT_DEFAULTS`; warm starts add :data:`WARM_START_OPTIONS` (with duals, when the mesh is
-unchanged) or :data:`PRIMAL_START_OPTIONS` (primal only, e.g. after interpolation to a new mesh),
-both overridable by the caller.
+:data:`IPOPT_DEFAULTS`; warm starts add :data:`WARM_START_OPTIONS` (with duals, on the same mesh
+or moved to a new one) or :data:`PRIMAL_START_OPTIONS` (primal only, when the earlier solution has
+no multipliers), both overridable by the caller.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from racesim.ocp.backend import OCPBackend
+from racesim.ocp.duals import transfer_duals
 from racesim.ocp.guess import InitialGuess, guess_on_mesh
 from racesim.ocp.mesh import Mesh, Radau
 from racesim.ocp.problem import LapProblem
@@ -51,9 +54,10 @@ IPOPT_DEFAULTS: dict[str, Any] = {
     "print_time": False,
 }
 
-#: warm start with primal and dual values (same mesh, e.g. after a set-up change): start the barrier
-#: near where the earlier solve ended and keep the iterate where it is (k_rl +5 % at 500 intervals:
-#: 17 iterations, against 93 with ``mu_init = 1e-3`` and the monotone barrier)
+#: warm start with primal and dual values: the same mesh after a set-up change, or another mesh with
+#: the multipliers moved to it (racesim.ocp.duals). Start the adaptive barrier at the given iterate
+#: and keep it there. k_rl +5 % at 500 intervals: 17 iterations (93 with ``mu_init = 1e-3`` and the
+#: monotone barrier); 60 -> 500 intervals: 86 (154 from the primal values alone).
 WARM_START_OPTIONS: dict[str, Any] = {
     "ipopt.warm_start_init_point": "yes",
     "ipopt.mu_strategy": "adaptive",
@@ -63,10 +67,10 @@ WARM_START_OPTIONS: dict[str, Any] = {
     "ipopt.warm_start_mult_bound_push": 1e-6,
 }
 
-#: primal-only start from an earlier solution on another mesh (coarse-mesh continuation, refinement
-#: passes): the adaptive barrier (Nocedal-Waechter-Waltz quality function) from ``mu_init = 1e-3``.
-#: The monotone barrier crawled from such a start with the Hessian regularised at nearly every
-#: iteration: 60 -> 150 intervals took 385 iterations monotone and 81 adaptive; 60 -> 500, 154.
+#: primal-only start from an earlier solution on another mesh (one without multipliers): the adaptive
+#: barrier (Nocedal-Waechter-Waltz quality function) from ``mu_init = 1e-3``. The monotone barrier
+#: crawled from such a start with the Hessian regularised at nearly every iteration: 60 -> 150
+#: intervals took 385 iterations monotone and 81 adaptive; 60 -> 500, 154.
 PRIMAL_START_OPTIONS: dict[str, Any] = {"ipopt.mu_strategy": "adaptive", "ipopt.mu_init": 1e-3}
 
 
@@ -210,7 +214,15 @@ class CasadiLGR(OCPBackend):
         Z = interpolate(warm.mesh, warm.z, nlp.s_col, on_nodes=False) if self.problem.nz else np.zeros((0, nlp.n_col))
         for name, value in self.problem.non_periodic.items():
             X[self.problem.states.index[name], 0] = value
-        return {"x0": nlp.pack(X, U, Z), "options": self.warm_options(False)}
+        start = {"x0": nlp.pack(X, U, Z)}
+        if self.warm_duals and warm.lam_x is not None and warm.lam_g is not None:  # moved to this mesh
+            start["lam_x0"], start["lam_g0"] = transfer_duals(
+                warm.mesh, nlp.mesh, warm.lam_x, warm.lam_g, nx=nlp.nx, nu=nlp.nu, nz=nlp.nz, n_path=nlp.ng
+            )
+            start["options"] = self.warm_options(True)
+            return start
+        start["options"] = self.warm_options(False)
+        return start
 
     def _solve_on(self, mesh: Mesh, guess: InitialGuess | None, warm: OCPSolution | None, p: np.ndarray) -> OCPSolution:
         nlp = self.transcribe(mesh)

@@ -218,6 +218,9 @@ def test_cold_start_through_a_coarse_mesh() -> None:
     assert staged.solve_time == pytest.approx(sum(h["solve_s"] for h in staged.history))
     assert staged.J == pytest.approx(direct.J, rel=1e-6)  # both to IPOPT tol 1e-8
     assert abs(staged.history[0]["J"] - direct.J) > 1e-6 * abs(direct.J)  # the coarse pass is another mesh
+    # the coarse multipliers, moved to the fine mesh, save iterations over the primal values alone
+    primal = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10, warm_duals=False).solve()
+    assert primal.converged and primal.history[1]["iterations"] > staged.history[1]["iterations"]
     fine_nlp = backend.transcribe(backend.mesh)
     again = backend.solve()  # both meshes' NLPs are kept: a second cold solve builds nothing
     assert backend.transcribe(backend.mesh) is fine_nlp and again.J == pytest.approx(staged.J, rel=1e-12)
