@@ -30,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--intervals", type=int, default=60, help="starting uniform mesh")
     ap.add_argument("--tol", type=float, default=1e-3, help="mesh tolerance (relative collocation error)")
     ap.add_argument("--surface", choices=["flat", "curved"], default="curved")
-    ap.add_argument("--passes", type=int, default=12, help="most refinement passes")
+    ap.add_argument("--passes", type=int, default=20, help="most refinement passes")
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "bench_refined", help="folder for the refined solution")
     args = ap.parse_args(argv)
 

@@ -99,11 +99,12 @@ def load(path: str | Path) -> Any:
     return loads(text, file=p)
 
 
-def _plain(value: Any) -> Any:
+def plain(value: Any) -> Any:
+    """``value`` with numpy scalars as Python ones and tuples as lists (for YAML and JSON output)."""
     if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
+        return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
     if hasattr(value, "item") and callable(value.item):
         return value.item()
     if isinstance(value, float) and not math.isfinite(value):
@@ -112,7 +113,7 @@ def _plain(value: Any) -> Any:
 
 
 def dumps(data: Any) -> str:
-    return yaml.safe_dump(_plain(data), sort_keys=False, default_flow_style=None, width=100)
+    return yaml.safe_dump(plain(data), sort_keys=False, default_flow_style=None, width=100)
 
 
 def usual_permissions(path: str | Path) -> None:

@@ -28,7 +28,7 @@ from racesim.errors import ConfigError
 from racesim.loading import check_keys
 from racesim.model import CarOnTrack
 from racesim.ocp import InitialGuess, Radau
-from racesim.yamlio import atomic_write_text
+from racesim.yamlio import atomic_write_text, plain
 
 #: Tuned IPOPT settings for the lap problem. Near the optimum the scaled dual infeasibility of
 #: this problem stalls around 1e-3 while the objective changes by < 1e-8 relative per
@@ -78,7 +78,7 @@ class SolverOptions:
     )
     mesh_tolerance: float = _option(1e-3, "relative collocation error every interval must reach", float, "> 0")
     max_degree: int = _option(8, "highest degree refinement may raise an interval to (then it splits)", int, "> 0")
-    refine_passes: int = _option(12, "most refinement passes (solves)", int, "> 0")
+    refine_passes: int = _option(20, "most refinement passes (solves)", int, "> 0")
     max_iter: int = _option(1500, "IPOPT iteration limit per solve", int, "1 to 1000000")
     qss_step: float = _option(10.0, "station step of the quasi-steady initial guess, m", float, "> 0")
     output_step: float = _option(1.0, "row step of `solution.csv`, m", float, "> 0")
@@ -231,19 +231,6 @@ def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any) -> Any:
     )
 
 
-def _json_pass(record: dict[str, Any]) -> dict[str, Any]:
-    """One solve pass (coarse start, solve, refinement) with plain JSON values."""
-    out: dict[str, Any] = {}
-    for key, value in record.items():
-        if value is None or isinstance(value, (str, bool)):
-            out[key] = value
-        elif isinstance(value, (int, np.integer)):
-            out[key] = int(value)
-        else:
-            out[key] = float(value)
-    return out
-
-
 def solution_table(model: CarOnTrack, sol: Any, step: float) -> dict[str, np.ndarray]:
     """States, controls, loads and every model output on a uniform s grid, plus the 3D position."""
     L = model.surface.length
@@ -318,7 +305,7 @@ def solve_scenario(
         "total_wall_s": time.perf_counter() - t0,
         "max_constraint_violation": float(sol.max_violation),
         "mesh_error": float(sol.mesh_error) if sol.mesh_error is not None else None,
-        "passes": [_json_pass(h) for h in getattr(sol, "history", [])],
+        "passes": plain(getattr(sol, "history", [])),
         "surface": surface_kind,
         "direction": scenario.direction,
         "track": str(scenario.track_path),

@@ -48,6 +48,8 @@ def test_failed_solve_saves_last_iterate_and_exits_3(failed_run):
     assert summary["converged"] is False
     assert summary["status"] == "Maximum_Iterations_Exceeded"
     assert summary["iterations"] == 3
+    assert summary["iterations"] == sum(p["iterations"] for p in summary["passes"])
+    assert summary["passes"][-1]["intervals"] == summary["intervals"]
     for key in (
         "lap_time_s",
         "J",
