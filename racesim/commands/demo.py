@@ -31,6 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="replace an existing output folder")
     parser.add_argument("--quick", action="store_true", help="validate and record the track only (no solve)")
     parser.add_argument("--intervals", type=int, help="collocation intervals (default: the scenario's)")
+    parser.add_argument(
+        "--refine", action="store_true", help="hp mesh refinement of both laps to the scenario's mesh tolerance"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -48,6 +51,8 @@ def run(args: argparse.Namespace) -> int:
     argv += ["--rrd", str(out / "recording.rrd"), "--force"]
     if args.intervals:
         argv += ["--intervals", str(args.intervals)]
+    if args.refine:
+        argv += ["--refine"]
     solve_args = build_parser().parse_args(argv)
     return solve_args._run(solve_args)
 

@@ -111,3 +111,28 @@ def test_bad_solver_option_exit_2(tmp_path):
     proc = _solve(str(sc), "--out", str(tmp_path / "o"))
     assert proc.returncode == 2
     assert "solver.intervalz" in proc.stderr and "did you mean 'intervals'" in proc.stderr
+
+
+def test_demo_hands_refine_and_intervals_to_the_solve(tmp_path, monkeypatch):
+    import argparse
+
+    import racesim.cli as cli
+    from racesim.commands import demo
+
+    parser = cli.build_parser()
+    seen: dict = {}
+
+    class Recorder:
+        def parse_args(self, argv):
+            seen["argv"] = argv
+            return argparse.Namespace(_run=lambda args: 0)
+
+    monkeypatch.setattr(cli, "build_parser", lambda: Recorder())
+    args = parser.parse_args(["demo", str(ROOT / "scenarios" / "darlington.yaml"), "--out", str(tmp_path / "d"),
+                              "--refine", "--intervals", "20"])  # fmt: skip
+    assert demo.run(args) == 0
+    argv = seen["argv"]
+    assert argv[:4] == ["solve", str(ROOT / "scenarios" / "darlington.yaml"), "--surface", "both"]
+    assert "--refine" in argv and argv[argv.index("--intervals") + 1] == "20"
+    plain = parser.parse_args(["demo", str(ROOT / "scenarios" / "darlington.yaml"), "--out", str(tmp_path / "e")])
+    assert demo.run(plain) == 0 and "--refine" not in seen["argv"]
