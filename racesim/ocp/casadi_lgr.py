@@ -202,26 +202,31 @@ class CasadiLGR(OCPBackend):
         if warm is None:
             X, U, Z = guess_on_mesh(self.problem, nlp.mesh, guess)
             return {"x0": nlp.pack(X, U, Z), "options": {}}
+        duals = self.warm_duals and warm.lam_x is not None and warm.lam_g is not None
         if warm.mesh.same_as(nlp.mesh) and warm.w is not None:
             start: dict[str, Any] = {"x0": warm.w}
-            duals = self.warm_duals and warm.lam_g is not None and warm.lam_x is not None
             if duals:
                 start.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
-            start["options"] = self.warm_options(duals)
-            return start
-        X = interpolate(warm.mesh, warm.x, nlp.s_nodes, on_nodes=True)
-        U = interpolate(warm.mesh, warm.u, nlp.s_col, on_nodes=False) if self.problem.nu else np.zeros((0, nlp.n_col))
-        Z = interpolate(warm.mesh, warm.z, nlp.s_col, on_nodes=False) if self.problem.nz else np.zeros((0, nlp.n_col))
-        for name, value in self.problem.non_periodic.items():
-            X[self.problem.states.index[name], 0] = value
-        start = {"x0": nlp.pack(X, U, Z)}
-        if self.warm_duals and warm.lam_x is not None and warm.lam_g is not None:  # moved to this mesh
-            start["lam_x0"], start["lam_g0"] = transfer_duals(
-                warm.mesh, nlp.mesh, warm.lam_x, warm.lam_g, nx=nlp.nx, nu=nlp.nu, nz=nlp.nz, n_path=nlp.ng
+        else:
+            X = interpolate(warm.mesh, warm.x, nlp.s_nodes, on_nodes=True)
+            U = (
+                interpolate(warm.mesh, warm.u, nlp.s_col, on_nodes=False)
+                if self.problem.nu
+                else np.zeros((0, nlp.n_col))
             )
-            start["options"] = self.warm_options(True)
-            return start
-        start["options"] = self.warm_options(False)
+            Z = (
+                interpolate(warm.mesh, warm.z, nlp.s_col, on_nodes=False)
+                if self.problem.nz
+                else np.zeros((0, nlp.n_col))
+            )
+            for name, value in self.problem.non_periodic.items():
+                X[self.problem.states.index[name], 0] = value
+            start = {"x0": nlp.pack(X, U, Z)}
+            if duals:  # moved to this mesh
+                start["lam_x0"], start["lam_g0"] = transfer_duals(
+                    warm.mesh, nlp.mesh, warm.lam_x, warm.lam_g, nx=nlp.nx, nu=nlp.nu, nz=nlp.nz, n_path=nlp.ng
+                )
+        start["options"] = self.warm_options(duals)
         return start
 
     def _solve_on(self, mesh: Mesh, guess: InitialGuess | None, warm: OCPSolution | None, p: np.ndarray) -> OCPSolution:

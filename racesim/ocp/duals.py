@@ -41,7 +41,7 @@ def row_layout(mesh: Mesh, n_res: int, n_path: int) -> tuple[np.ndarray, np.ndar
 
 def _periodic_interp(s_old: np.ndarray, values: np.ndarray, s_new: np.ndarray, length: float) -> np.ndarray:
     """Rows of ``values`` (k, len(s_old)) interpolated linearly onto ``s_new``, periodic in ``length``."""
-    return np.vstack([np.interp(s_new, s_old, row, period=length) for row in values])
+    return np.array([np.interp(s_new, s_old, row, period=length) for row in values]).reshape(len(values), len(s_new))
 
 
 def transfer_duals(
@@ -74,13 +74,12 @@ def transfer_duals(
     n_xo = nx * (n_old + 1)
     X = lam_x[:n_xo].reshape(nx, n_old + 1, order="F")
     Xn = np.empty((nx, n_new + 1))
-    Xn[:, :n_new] = _periodic_interp(s_old, X[:, :n_old] / w_old, s_new, length) * w_new if nx else 0.0
+    Xn[:, :n_new] = _periodic_interp(s_old, X[:, :n_old] / w_old, s_new, length) * w_new
     Xn[:, n_new] = X[:, n_old]
     parts = [Xn.ravel(order="F")]
     start = n_xo
     for n_var in (nu, nz):
         block = lam_x[start : start + n_var * n_old].reshape(n_var, n_old, order="F")
         start += n_var * n_old
-        moved = _periodic_interp(s_old, block / w_old, s_new, length) * w_new if n_var else np.zeros((0, n_new))
-        parts.append(moved.ravel(order="F"))
+        parts.append((_periodic_interp(s_old, block / w_old, s_new, length) * w_new).ravel(order="F"))
     return np.concatenate(parts), g_new

@@ -167,14 +167,13 @@ class LGRTranscription:
             ca.Function(f"lgr_grad_N{N}", [v, h, q, p], [ca.gradient(J, v)]),
             ca.Function(f"lgr_hess_N{N}", [v, h, q, p, sigma, lam], [nzs(Hl)]),
         ]
-        fg = funcs[0]  # the NLP's f and g stay differentiable (CasADi needs AD of them for the multipliers)
+        # compiled, f and g have no AD: derivative_options then keeps CasADi from differentiating them
         if self.compiled and Sym is ca.SX:
             funcs = compile_functions(funcs)
         out = {
             "nv": nv,
             "nc": int(c.numel()),
-            "fg": fg,
-            **dict(zip(("fg_eval", "jac", "grad", "hess"), funcs)),
+            **dict(zip(("fg", "jac", "grad", "hess"), funcs)),
             "jac_triplet": [np.asarray(t, dtype=np.int64) for t in Jc.sparsity().get_triplet()],
             "hess_triplet": [np.asarray(t, dtype=np.int64) for t in Hl.sparsity().get_triplet()],
         }
@@ -222,8 +221,7 @@ class LGRTranscription:
         self.groups: dict[int, np.ndarray] = {}
         self._derivatives: dict[int, dict[str, Any]] = {}
         J: Any = 0
-        J_eval: Any = 0
-        g_parts, g_eval, jac_vals, grad_vals = [], [], [], []
+        g_parts, jac_vals, grad_vals = [], [], []
         jrows, jcols, grows, hrows, hcols = [], [], [], [], []
         group_rows: list[tuple[int, int, int]] = []
         row0 = 0
@@ -239,9 +237,6 @@ class LGRTranscription:
             J = J + Jg
             nc = d["nc"]
             jac_vals.append(ca.vec(d["jac"].map(f"lgr_jac_map_N{N}", "serial", Kg, [3], [])(V, Hg, Qg, p)))
-            Ce, Je = d["fg_eval"].map(f"lgr_fge_map_N{N}", "serial", Kg, [3], [1])(V, Hg, Qg, p)
-            g_eval.append(ca.vec(Ce))
-            J_eval = J_eval + Je
             lr, lc = d["jac_triplet"]
             jrows.append((row0 + nc * np.arange(Kg)[None, :] + lr[:, None]).ravel(order="F"))
             jcols.append(iv[lc, :].ravel(order="F"))
@@ -269,14 +264,11 @@ class LGRTranscription:
         cols = np.concatenate([*jcols, per_end, per_0])
         vals = ca.vertcat(*jac_vals, ca.DM.ones(n_per), -ca.DM.ones(n_per))
         jac = self._assemble(rows, cols, vals, (self.ng_total, self.nw))
-        g_ev = ca.vertcat(*g_eval, per)
-        if self.compiled:  # the solver evaluates f and g through the compiled interval code as well
-            self.nlp = {"x": w, "p": P, "f": J_eval, "g": g_ev}
-        self.jac_g = ca.Function("nlp_jac_g", [w, P], [g_ev, jac], ["x", "p"], ["g", "jac_g_x"])
+        self.jac_g = ca.Function("nlp_jac_g", [w, P], [g_all, jac], ["x", "p"], ["g", "jac_g_x"])
         # ---- gradient of f (shared end nodes summed)
         gr = np.concatenate(grows)
         grad = self._assemble(gr, np.zeros_like(gr), ca.vertcat(*grad_vals), (self.nw, 1))
-        self.grad_f = ca.Function("nlp_grad_f", [w, P], [J_eval, ca.densify(grad)], ["x", "p"], ["f", "grad_f_x"])
+        self.grad_f = ca.Function("nlp_grad_f", [w, P], [J, ca.densify(grad)], ["x", "p"], ["f", "grad_f_x"])
         # ---- Hessian of the Lagrangian, upper triangle
         lam_g = ca.MX.sym("lam_g", self.ng_total)
         hv = []

@@ -69,7 +69,7 @@ class _Envelope:
 
 def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> tuple[np.ndarray, np.ndarray, list]:
     N = len(u_max)
-    u = np.empty(N)
+    u = np.full(N, np.nan)  # NaN until the first lap reaches the station
     acc = np.zeros(N)
     states: list = [None] * N
     order = list(range(N)) * 2 if forward else list(range(N - 1, -1, -1)) * 2
@@ -78,7 +78,6 @@ def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> t
     order = order[k0:] + order[:k0]
     cur = u_max[start]
     prev = None
-    seen = np.zeros(N, dtype=bool)
     for i in order:
         if prev is not None:
             a, w = env(prev, cur, forward)
@@ -87,10 +86,9 @@ def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> t
             step = ds[prev] if forward else ds[i]
             nxt2 = cur * cur + 2.0 * a * step * (1.0 if forward else -1.0)
             cur = min(u_max[i], float(np.sqrt(max(nxt2, 1.0))))
-        if seen[i] and abs(cur - u[i]) <= 1e-12 * u[i]:
+        if abs(cur - u[i]) <= 1e-12 * u[i]:
             break  # back at a station with the same speed: the rest of the second lap repeats the first
         u[i] = cur
-        seen[i] = True
         prev = i
     return u, acc, states
 
