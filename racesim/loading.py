@@ -51,8 +51,12 @@ def resolve_reference(value: str, file: str | None, key: str) -> Path:
     if not isinstance(value, str) or not value:
         raise ConfigError("wrong type", file=file, key=key, expected="a file path", found=value, has_found=True)
     base = Path(file).parent if file else Path.cwd()
-    path = (base / value).resolve()
-    if not path.is_file():
+    try:
+        path = (base / value).resolve()
+        found = path.is_file()
+    except (ValueError, OSError):  # a NUL byte, a name too long for the file system, ...
+        found = False
+    if not found:
         raise ConfigError("referenced file not found", file=file, key=key, expected="an existing file", found=value)
     return path
 

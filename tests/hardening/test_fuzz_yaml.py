@@ -189,3 +189,10 @@ def test_resolve_reference_rejects_non_strings():
     for bad in (5, 1.5, [1], {"a": 1}, None, True):
         with pytest.raises(loading.ConfigError, match=r"key 'driver\.file'"):
             loading.resolve_reference(bad, str(SCENARIO), "driver.file")
+
+
+def test_resolve_reference_rejects_paths_the_os_cannot_take():
+    """A NUL byte or an over-long name is a ConfigError naming the key (was a ValueError / OSError; fuzz find)."""
+    for bad in ("\x00", "cars/\x00x.yaml", "x" * 5000 + ".yaml"):
+        with pytest.raises(loading.ConfigError, match=r"key 'car\.aero'"):
+            loading.resolve_reference(bad, str(SCENARIO), "car.aero")
