@@ -80,7 +80,9 @@ class SolverOptions:
     max_degree: int = _option(8, "highest degree refinement may raise an interval to (then it splits)", int, "> 0")
     refine_passes: int = _option(20, "most refinement passes (solves)", int, "> 0")
     max_iter: int = _option(1500, "IPOPT iteration limit per solve", int, "1 to 1000000")
-    qss_step: float = _option(10.0, "station step of the quasi-steady initial guess, m", float, "> 0")
+    # 20 m: the guess feeds the 60-interval coarse pass (~35 m intervals); 10 m doubled the guess's
+    # time (9.3 s against 4.6 s) for the same coarse optimum on the curved surface (J 29.38643)
+    qss_step: float = _option(20.0, "station step of the quasi-steady initial guess, m", float, "> 0")
     output_step: float = _option(1.0, "row step of `solution.csv`, m", float, "> 0")
     ipopt: dict = attrs.field(
         factory=dict,

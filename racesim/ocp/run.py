@@ -8,6 +8,8 @@
 - SIGINT (Ctrl-C) or SIGTERM during the solve sets a flag (the handler is installed for the solve only, main
   thread only); the iteration callback then asks the solver to stop, so it returns within one
   iteration. A ``KeyboardInterrupt`` raised by ``progress`` is treated the same way.
+- Memory: the linear solver's work arrays stay on the heap during the solve
+  (:mod:`racesim.ocp.heap`).
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+
+from racesim.ocp.heap import heap_workspace
 
 _ITER_LINE = re.compile(r"^\s*\d+r?\s+[-+]?\d")
 
@@ -166,7 +170,7 @@ def run_nlpsol(
             recorder.count, recorder.stop, recorder.interrupted, recorder.last = 0, False, False, {}
             recorder.line = own_line
         t1 = time.perf_counter()
-        with _sigint_sets(recorder):
+        with _sigint_sets(recorder), heap_workspace():
             try:
                 res = solver(**args)
                 failed = None

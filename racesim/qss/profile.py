@@ -7,13 +7,17 @@
    steady-state solve per step); up to two laps so the profile is periodic (the second lap stops
    where it meets the first one's speed: from there on it would repeat it).
 3. Backward pass with the most negative acceleration ``a_min(s, u)``; the profile is the
-   minimum of the two passes.
+   minimum of the two passes. The two passes do not depend on each other: where the platform can
+   fork, the backward pass runs in a second process beside the forward one (same numbers).
 4. Lap time ``∮ ds / s_dot`` and the steady states along the profile (the initial guess of the
    optimal-control solve).
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+import threading
 import time
 from typing import Any
 
@@ -93,8 +97,62 @@ def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> t
     return u, acc, states
 
 
-def solve_qss(model: Any, *, step: float = 10.0, n_line: Any = None) -> QSSResult:
-    """The quasi-steady lap of ``model`` along a line (default the centre line), every ``step`` metres."""
+def fork_context() -> Any:
+    """A ``fork`` multiprocessing context when a second process can help and is safe, else None.
+
+    Safe: the platform forks, this process is not a daemon (a pool or Dask worker, which may not
+    have children) and runs no other thread (a forked child inherits locks held by other threads).
+    Helps: at least two CPUs are available to this process.
+    """
+    if "fork" not in multiprocessing.get_all_start_methods() or multiprocessing.current_process().daemon:
+        return None
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if cpus < 2 or threading.active_count() > 1:
+        return None
+    return multiprocessing.get_context("fork")
+
+
+def _backward_to_pipe(sender: Any, ds: np.ndarray, u_max: np.ndarray, env: _Envelope) -> None:
+    failures = env.failures
+    try:
+        sender.send((_pass(ds, u_max, env, forward=False), env.failures - failures))
+    except BaseException:  # the parent runs the pass itself
+        sender.send(None)
+    finally:
+        sender.close()
+
+
+def _both_passes(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, parallel: bool) -> tuple:
+    """The forward and the backward pass; the backward one in a forked process when possible."""
+    ctx = fork_context() if parallel else None
+    if ctx is None:
+        return _pass(ds, u_max, env, forward=True), _pass(ds, u_max, env, forward=False)
+    receiver, sender = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_backward_to_pipe, args=(sender, ds, u_max, env), daemon=True)
+    child.start()
+    sender.close()
+    try:
+        forward = _pass(ds, u_max, env, forward=True)
+        try:
+            message = receiver.recv()
+        except EOFError:  # the child died without an answer
+            message = None
+    finally:
+        receiver.close()
+        child.join()
+    if message is None:
+        return forward, _pass(ds, u_max, env, forward=False)
+    backward, failures = message
+    env.failures += failures
+    return forward, backward
+
+
+def solve_qss(model: Any, *, step: float = 10.0, n_line: Any = None, parallel: bool = True) -> QSSResult:
+    """The quasi-steady lap of ``model`` along a line (default the centre line), every ``step`` metres.
+
+    ``parallel`` lets the backward pass run in a second process (:func:`fork_context`); the
+    result is the same either way.
+    """
     t0 = time.perf_counter()
     L = float(model.surface.length)
     N = max(round(L / step), 8)
@@ -105,8 +163,7 @@ def solve_qss(model: Any, *, step: float = 10.0, n_line: Any = None) -> QSSResul
     u_max = apex["speed"]
     env = _Envelope(ss, apex)
     ds = np.diff(np.append(s, L))
-    u_fwd, a_fwd, w_fwd = _pass(ds, u_max, env, forward=True)
-    u_bwd, a_bwd, w_bwd = _pass(ds, u_max, env, forward=False)
+    (u_fwd, a_fwd, w_fwd), (u_bwd, a_bwd, w_bwd) = _both_passes(ds, u_max, env, parallel)
     speed = np.minimum(u_fwd, u_bwd)
     ax = np.where(u_fwd <= u_bwd, a_fwd, a_bwd)
     W = np.empty_like(apex["w"])

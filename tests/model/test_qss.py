@@ -58,3 +58,23 @@ def test_banked_ring_profile_is_steady_and_above_neutral_speed(car):
     assert res.speed.mean() > 1.2 * neutral
     # lap time is the path integral of 1 / s_dot (s_dot = u cos(chi) - v sin(chi) on the centre line)
     assert res.lap_time_s == pytest.approx(2 * math.pi * R / res.speed.mean(), rel=2e-2)
+
+
+def test_two_process_passes_give_the_sequential_profile(car):
+    """The backward pass in a forked process returns exactly what the same pass gives in-process."""
+    from racesim.qss.profile import fork_context
+    from racesim.track import load_track
+
+    if fork_context() is None:
+        pytest.skip("this process cannot fork a helper (platform, daemon, threads or one CPU)")
+    surface = load_track(Path(__file__).resolve().parents[2] / "tracks" / "darlington.yaml").surface("flat")
+    model = CarOnTrack(car, surface)
+    both = solve_qss(model, step=70.0, parallel=True)
+    one = solve_qss(model, step=70.0, parallel=False)
+    # both passes shape the profile: it leaves the apex limit under braking and under power
+    assert (both.speed < both.apex_speed - 0.5).sum() > 4
+    assert both.ax.min() < -5.0 and both.ax.max() > 0.5
+    np.testing.assert_array_equal(both.speed, one.speed)
+    np.testing.assert_array_equal(both.ax, one.ax)
+    assert both.lap_time_s == one.lap_time_s
+    assert both.failed_stations == one.failed_stations
