@@ -111,6 +111,8 @@ class CasadiLGR(OCPBackend):
         self._solvers: dict[str, Any] = {}
         #: the transcription (and its solvers) of the mesh used before the current one
         self._previous: tuple[LGRTranscription, dict[str, Any]] | None = None
+        #: build seconds of transcriptions no solve has reported yet (a kept one is not built again)
+        self._unreported_build = 0.0
 
     # ----------------------------------------------------------------- options
     def default_options(self) -> dict[str, Any]:
@@ -132,12 +134,18 @@ class CasadiLGR(OCPBackend):
                 compiled = self.jit and self.derivatives == "interval" and self.nlp_solver in ("ipopt", "sqpmethod")
                 self._nlp = LGRTranscription(self.problem, mesh, expand=self.expand, compiled=compiled)
                 self._solvers = {}
+                self._unreported_build += self._nlp.build_time
             self._previous = current
             self.mesh = mesh
         return self._nlp
 
     def build(self) -> float:
         return self.transcribe(self.mesh).build_time
+
+    def _report_build(self) -> float:
+        """Seconds spent building transcriptions since the last solve reported them (0 when all were kept)."""
+        seconds, self._unreported_build = self._unreported_build, 0.0
+        return seconds
 
     # ----------------------------------------------------------------- solve
     def solve(
@@ -256,7 +264,7 @@ class CasadiLGR(OCPBackend):
             status=out["status"],
             converged=out["success"],
             iterations=out["iterations"],
-            build_time=nlp.build_time + out["build_time"],
+            build_time=self._report_build() + out["build_time"],
             solve_time=out["solve_time"],
             max_violation=viol,
             parameters=p,

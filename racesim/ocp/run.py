@@ -124,7 +124,7 @@ def run_nlpsol(
     """Build (or reuse from ``solver_cache``) and run one ``nlpsol``; return the result dict.
 
     Keys: x, f, g, lam_x, lam_g (last iterate if the solver failed or stopped), status, success,
-    interrupted, iterations, stats, build_time (nlpsol construction), solve_time.
+    interrupted, iterations, stats, build_time (nlpsol construction; 0 for a cached solver), solve_time.
     """
     nx = int(nlp["x"].numel())
     ng = int(nlp["g"].numel())
@@ -162,11 +162,13 @@ def run_nlpsol(
         solver = None if solver_cache is None else solver_cache.get(key)
         if solver is None:
             solver = ca.nlpsol("racesim_nlp", plugin, nlp, opts)
+            built = time.perf_counter() - t0
             if solver_cache is not None:
                 solver_cache[key] = (solver, recorder)
         else:
             solver, recorder_cached = solver
             recorder = recorder_cached
+            built = 0.0
             recorder.count, recorder.stop, recorder.interrupted, recorder.last = 0, False, False, {}
             recorder.line = own_line
         t1 = time.perf_counter()
@@ -199,7 +201,7 @@ def run_nlpsol(
     out["interrupted"] = recorder.interrupted
     out["iterations"] = int(stats.get("iter_count", recorder.count))
     out["stats"] = stats
-    out["build_time"] = t1 - t0
+    out["build_time"] = built
     out["solve_time"] = t2 - t1
     out["log"] = lines
     return out

@@ -224,6 +224,9 @@ def test_cold_start_through_a_coarse_mesh() -> None:
     fine_nlp = backend.transcribe(backend.mesh)
     again = backend.solve()  # both meshes' NLPs are kept: a second cold solve builds nothing
     assert backend.transcribe(backend.mesh) is fine_nlp and again.J == pytest.approx(staged.J, rel=1e-12)
+    # and reports no build time: each NLP's build (and IPOPT's set-up) is counted by the first solve only
+    assert staged.history[0]["build_s"] > 0 and staged.history[1]["build_s"] > 0
+    assert again.build_time == 0.0 and [h["build_s"] for h in again.history] == [0.0, 0.0]
     # no coarse pass when the coarse mesh is not the smaller one, nor on a warm start
     assert len(CasadiLGR(pb, transcription=Radau(4, 10), coarse_intervals=10).solve().history) == 1
     warm = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10).solve(warm_start=direct)
