@@ -48,8 +48,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from racesim.codegen import compile_functions
 from racesim.ocp import lgr
-from racesim.ocp.codegen import compile_functions
 from racesim.ocp.mesh import Mesh
 from racesim.ocp.problem import LapProblem
 
@@ -168,8 +168,8 @@ class LGRTranscription:
             ca.Function(f"lgr_hess_N{N}", [v, h, q, p, sigma, lam], [nzs(Hl)]),
         ]
         # compiled, f and g have no AD: derivative_options then keeps CasADi from differentiating them
-        if self.compiled and Sym is ca.SX:
-            funcs = compile_functions(funcs)
+        if self.compiled and Sym is ca.SX:  # -O1: these are large; -O2/-O3 compile far longer for little gain
+            funcs = compile_functions(funcs, kind="ocp", prefix="lgr", flags=("-O1",))
         out = {
             "nv": nv,
             "nc": int(c.numel()),

@@ -20,7 +20,7 @@ def test_signal_during_compile(tmp_path, name):
     run = Run(
         ["simulate", str(SCENARIO), "--laps", "1", "--out", str(out)],
         ready="simulate: ",
-        env={"RACESIM_JIT_CACHE": str(tmp_path / "jit")},
+        env={"RACESIM_CACHE_DIR": str(tmp_path / "cache")},
     )
     took = run.signal_when_ready(getattr(signal, name))
     err = run.proc.stderr.read()
