@@ -10,5 +10,4 @@ solver:
   # bench/ocp_darlington.py measures 250-2000 intervals.
   intervals: 150
   degree: 3
-  # the quasi-steady initial guess every 20 m (it feeds the 60-interval coarse pass first)
-  qss_step: 20.0
+  qss_step: 10.0

@@ -80,9 +80,7 @@ class SolverOptions:
     max_degree: int = _option(8, "highest degree refinement may raise an interval to (then it splits)", int, "> 0")
     refine_passes: int = _option(20, "most refinement passes (solves)", int, "> 0")
     max_iter: int = _option(1500, "IPOPT iteration limit per solve", int, "1 to 1000000")
-    # 20 m: the guess feeds the 60-interval coarse pass (~35 m intervals); 10 m doubled the guess's
-    # time (9.3 s against 4.6 s) for the same coarse optimum on the curved surface (J 29.38643)
-    qss_step: float = _option(20.0, "station step of the quasi-steady initial guess, m", float, "> 0")
+    qss_step: float = _option(10.0, "station step of the quasi-steady initial guess, m", float, "> 0")
     output_step: float = _option(1.0, "row step of `solution.csv`, m", float, "> 0")
     ipopt: dict = attrs.field(
         factory=dict,
@@ -281,8 +279,9 @@ def solve_scenario(
         progress(f"warm start from {csv}")
     else:
         progress(f"initial guess: quasi-steady lap (stations every {opts.qss_step} m)")
+        started = time.perf_counter()
         guess, qss_lap = guess_from_qss(model, opts.qss_step)
-        progress(f"quasi-steady lap {qss_lap:.3f} s")
+        progress(f"quasi-steady lap {qss_lap:.3f} s (the guess took {time.perf_counter() - started:.1f} s)")
     # a solution to start from is already a racing line: no coarse-mesh pass before it
     backend = make_backend(model, opts if warm_start is None else attrs.evolve(opts, coarse_intervals=0), progress)
     build = backend.build()
