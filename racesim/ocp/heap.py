@@ -10,7 +10,8 @@ thread spin-waits, which counts as system time too but costs no wall time).
 (``mallopt(M_MMAP_MAX, 0)``, ``mallopt(M_TRIM_THRESHOLD, 2 GiB)``) while the solve runs, and puts
 glibc's default values back afterwards and returns the free heap (``malloc_trim``). Effect on the
 500-interval cold solve (60- and 500-interval passes): 39.5 s -> 36.0 s wall, that system time
-3.2 s -> 0.4 s, peak memory unchanged (360 MiB).
+3.2 s -> 0.4 s, peak memory unchanged (360 MiB). The setting is process-wide: with solves in several
+threads at once, the first to finish puts the defaults back and the others only lose the gain.
 """
 
 from __future__ import annotations

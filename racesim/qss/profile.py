@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import sys
 import threading
 import time
 from typing import Any
@@ -100,14 +101,13 @@ def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> t
 def fork_context() -> Any:
     """A ``fork`` multiprocessing context when a second process can help and is safe, else None.
 
-    Safe: the platform forks, this process is not a daemon (a pool or Dask worker, which may not
-    have children) and runs no other thread (a forked child inherits locks held by other threads).
-    Helps: at least two CPUs are available to this process.
+    Safe: Linux (macOS system libraries are not fork-safe once initialised), this process is not a
+    daemon (a pool or Dask worker, which may not have children) and runs no other thread (a forked
+    child inherits locks held by other threads). Helps: at least two CPUs are available to it.
     """
-    if "fork" not in multiprocessing.get_all_start_methods() or multiprocessing.current_process().daemon:
+    if not sys.platform.startswith("linux") or multiprocessing.current_process().daemon:
         return None
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    if cpus < 2 or threading.active_count() > 1:
+    if len(os.sched_getaffinity(0)) < 2 or threading.active_count() > 1:
         return None
     return multiprocessing.get_context("fork")
 
