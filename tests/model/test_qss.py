@@ -60,7 +60,7 @@ def test_banked_ring_profile_is_steady_and_above_neutral_speed(car):
     assert res.lap_time_s == pytest.approx(2 * math.pi * R / res.speed.mean(), rel=2e-2)
 
 
-def test_two_process_passes_give_the_sequential_profile(car):
+def test_two_process_passes_give_the_sequential_profile(car, monkeypatch):
     """The backward pass in a forked process returns exactly what the same pass gives in-process."""
     from racesim.qss.profile import fork_context
     from racesim.track import load_track
@@ -69,8 +69,18 @@ def test_two_process_passes_give_the_sequential_profile(car):
         pytest.skip("this process cannot fork a helper (platform, daemon, threads or one CPU)")
     surface = load_track(Path(__file__).resolve().parents[2] / "tracks" / "darlington.yaml").surface("flat")
     model = CarOnTrack(car, surface)
+    calls = {"n": 0}  # station solves in this process (the child's own count stays in the child)
+    solve_station = SteadyStates.solve_station
+
+    def counted(self, *args, **kwargs):
+        calls["n"] += 1
+        return solve_station(self, *args, **kwargs)
+
+    monkeypatch.setattr(SteadyStates, "solve_station", counted)
     both = solve_qss(model, step=70.0, parallel=True)
+    here_with_child, calls["n"] = calls["n"], 0
     one = solve_qss(model, step=70.0, parallel=False)
+    assert here_with_child < calls["n"] - 10  # the backward pass really ran in the child
     # both passes shape the profile: it leaves the apex limit under braking and under power
     assert (both.speed < both.apex_speed - 0.5).sum() > 4
     assert both.ax.min() < -5.0 and both.ax.max() > 0.5
