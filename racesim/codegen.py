@@ -4,7 +4,7 @@ One cache for the package, ``$RACESIM_CACHE_DIR/<kind>`` (default ``~/.cache/rac
 ``ocp`` holds the lap problem's interval functions, ``jit`` the simulator's step. The key is the
 SHA-256 of the generated C source plus the compiler command, so a changed model, degree or flag
 gives a new library and an unchanged one is loaded in milliseconds. Libraries are compiled to a
-temporary name and renamed, so concurrent builders never load half a library.
+temporary name and renamed (``yamlio.atomic_write``), so concurrent builders never load half a library.
 """
 
 from __future__ import annotations
@@ -13,13 +13,12 @@ import hashlib
 import os
 import shutil
 import subprocess
-import tempfile
 from pathlib import Path
 
 import casadi as ca
 
 from racesim.errors import SolveError
-from racesim.yamlio import atomic_write_text
+from racesim.yamlio import atomic_write, atomic_write_text
 
 
 def cache_dir(kind: str) -> Path:
@@ -46,12 +45,12 @@ def compile_functions(
     lib = folder / f"{prefix}_{key}.so"
     if not lib.exists():
         src = atomic_write_text(folder / f"{prefix}_{key}.c", source)
-        fd, tmp = tempfile.mkstemp(prefix=f".{prefix}_{key}.", suffix=".so", dir=folder)
-        os.close(fd)
-        cmd = [cc, *flags, "-fPIC", "-shared", str(src), "-o", tmp, "-lm"]
-        done = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        if done.returncode:
-            Path(tmp).unlink(missing_ok=True)
-            raise SolveError(f"compiling {src} failed: {done.stderr.strip()[-500:]}")
-        os.replace(tmp, lib)
+
+        def compile_to(tmp: str) -> None:
+            done = subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", tmp, "-lm"],
+                                  capture_output=True, text=True, check=False)  # fmt: skip
+            if done.returncode:
+                raise SolveError(f"compiling {src} failed: {done.stderr.strip()[-500:]}")
+
+        atomic_write(lib, compile_to, suffix=".so")
     return [ca.external(f.name(), str(lib)) for f in functions]
