@@ -44,7 +44,12 @@ def compile_functions(
     folder = cache_dir(kind)
     lib = folder / f"{prefix}_{key}.so"
     if not lib.exists():
-        src = atomic_write_text(folder / f"{prefix}_{key}.c", source)
+        try:
+            src = atomic_write_text(folder / f"{prefix}_{key}.c", source)
+        except OSError as exc:
+            raise SolveError(
+                f"cannot write the compiled-code cache {folder} (set by $RACESIM_CACHE_DIR): {exc}"
+            ) from None
 
         def compile_to(tmp: str) -> None:
             done = subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", tmp, "-lm"],
