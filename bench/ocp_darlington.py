@@ -2,10 +2,11 @@
 
 Prints, for the full model on the chosen surface: NLP build time, cold solve time (initial
 guess from the quasi-steady lap, whose time is listed apart; the cold start first solves the
-``solver.coarse_intervals`` mesh, 60 by default, and the solve time and iterations add up both
-passes, listed one by one; ``s/iter`` is the final pass's), iterations, lap time, peak
+``solver.coarse_intervals`` meshes, 60 then 120 intervals by default, and the solve time and
+iterations add up all passes, listed one by one; ``s/iter`` is the final pass's), iterations, lap time, peak
 memory (each configuration in its own process, so the peak is its own), and a warm re-solve
-after one spring-rate change (``k_rl`` +5 %).
+after one spring-rate change (``k_rl`` +5 %). The solver options are the scenario's
+(``scenarios/darlington.yaml``) with the intervals and ``--jit`` from the command line.
 
     .venv/bin/python bench/ocp_darlington.py                       # 250 500 1000 2000 intervals
     .venv/bin/python bench/ocp_darlington.py --intervals 500 --surface flat
@@ -39,7 +40,7 @@ def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     car = sc.car()
     surf = sc.track().surface(surface)
     model = CarOnTrack(car, surf)
-    opts = attrs.evolve(SolverOptions(), intervals=intervals, jit=jit)
+    opts = attrs.evolve(sc.section("solver") or SolverOptions(), intervals=intervals, jit=jit)  # the scenario's
     t0 = time.perf_counter()
     guess, qss_lap = guess_from_qss(model, opts.qss_step)
     qss_wall = time.perf_counter() - t0

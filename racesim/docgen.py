@@ -181,8 +181,9 @@ def option_table(cls: type) -> list[str]:
         if isinstance(f.default, attrs.Factory):  # type: ignore[arg-type]
             default, kind = "{}", "mapping"
         else:
-            default = _number(f.default) if isinstance(f.default, float) else f"`{f.default}`"
-            kind = {bool: "true/false", int: "integer", float: "number", str: "text"}[type(f.default)]
+            value = list(f.default) if isinstance(f.default, tuple) else f.default  # as written in YAML
+            default = _number(value) if isinstance(value, float) else f"`{value}`"
+            kind = {bool: "true/false", int: "integer", float: "number", str: "text", list: "list"}[type(value)]
         rows.append([f"`{f.name}`", kind, default, info["valid"] or "any", info["description"]])
     if not rows:
         return ["(no parameters)"]

@@ -10,4 +10,6 @@ solver:
   # bench/ocp_darlington.py measures 250-2000 intervals.
   intervals: 150
   degree: 3
-  qss_step: 10.0
+  # guess stations every 40 m: the guess takes 2.4 s instead of 9.3 s at 10 m, and the cold solve
+  # needs fewer iterations from it (500 intervals, curved: 287 against 311; flat: 305 against 350)
+  qss_step: 40.0

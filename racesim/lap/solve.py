@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import inspect
+import itertools
 import json
 import math
 import time
@@ -28,6 +29,7 @@ from racesim.errors import ConfigError
 from racesim.loading import check_keys
 from racesim.model import CarOnTrack
 from racesim.ocp import InitialGuess, Radau
+from racesim.ocp.mesh import continuation_levels
 from racesim.yamlio import atomic_write_text, plain
 
 #: Tuned IPOPT settings for the lap problem. Near the optimum the scaled dual infeasibility of
@@ -63,12 +65,16 @@ class SolverOptions:
     backend: str = _option("casadi_lgr", "optimal-control backend: a registry key of `racesim.ocp_backends`")
     intervals: int = _option(250, "mesh intervals (uniform start mesh)", int, "4 to 20000")
     degree: int = _option(3, "LGR collocation degree per interval", int, "1 to 12")
-    coarse_intervals: int = _option(
-        60,
-        "continuation of a cold start: first solve this many uniform intervals from the quasi-steady guess, "
-        "then start `intervals` from that solution (used when `intervals` is larger; 0 turns it off)",
-        int,
-        "0 to 20000",
+    coarse_intervals: tuple[int, ...] = attrs.field(
+        default=(60, 120),
+        converter=continuation_levels,
+        metadata=_doc(
+            "continuation of a cold start: solve these uniform meshes in turn, the first from the quasi-steady "
+            "guess, each next one and then `intervals` from the one before (levels not below `intervals` are "
+            "skipped; 0 turns it off). The doubling matters: at 500 intervals 60 then 120 took 32-104 final-pass "
+            "iterations where 60 alone took 86-151",
+            "0, or a whole number or increasing list of whole numbers from 4 to 20000",
+        ),
     )
     refine: bool = _option(False, "hp mesh refinement (Patterson-Hager-Rao) to `mesh_tolerance`")
     jit: bool = _option(
@@ -102,8 +108,8 @@ class SolverOptions:
             raise ValueError("solver.max_iter must be between 1 and 1000000")
         if not 1 <= self.degree <= 12:
             raise ValueError("solver.degree must be between 1 and 12")
-        if not 0 <= self.coarse_intervals <= 20000 or 0 < self.coarse_intervals < 4:
-            raise ValueError("solver.coarse_intervals must be 0 or between 4 and 20000")
+        if not all(4 <= n <= 20000 for n in self.coarse_intervals):
+            raise ValueError("solver.coarse_intervals must be 0 or numbers of intervals between 4 and 20000")
 
 
 def _finite(value: float) -> bool:
@@ -112,6 +118,15 @@ def _finite(value: float) -> bool:
         return math.isfinite(value)
     except OverflowError:
         return False
+
+
+def _continuation(value: Any) -> bool:
+    """Whether ``value`` is a valid ``solver.coarse_intervals``: 0, a count, or an increasing list of counts."""
+    if value == 0 and isinstance(value, int) and not isinstance(value, bool):
+        return True
+    levels = list(value) if isinstance(value, (list, tuple)) else [value]
+    counts = all(isinstance(n, int) and not isinstance(n, bool) and 4 <= n <= 20000 for n in levels)
+    return counts and all(b > a for a, b in itertools.pairwise(levels))
 
 
 def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
@@ -152,11 +167,10 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
         ):
             raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected="a finite number > 0", found=value)
     value = data.get("coarse_intervals")
-    if value is not None and (
-        isinstance(value, bool) or not isinstance(value, int) or not (value == 0 or 4 <= value <= 20000)
-    ):
+    if value is not None and not _continuation(value):
         raise ConfigError("bad value", file=file, key=f"{key}.coarse_intervals",
-                          expected="0 (off) or a whole number from 4 to 20000", found=value)  # fmt: skip
+                          expected="0 (off), or a whole number or increasing list of whole numbers from 4 to "
+                          "20000", found=value)  # fmt: skip
     for flag in ("refine", "jit"):
         if flag in data and not isinstance(data[flag], bool):
             raise ConfigError("wrong type", file=file, key=f"{key}.{flag}", expected="true or false", found=data[flag])
@@ -282,13 +296,14 @@ def solve_scenario(
         started = time.perf_counter()
         guess, qss_lap = guess_from_qss(model, opts.qss_step)
         progress(f"quasi-steady lap {qss_lap:.3f} s (the guess took {time.perf_counter() - started:.1f} s)")
-    # a solution to start from is already a racing line: no coarse-mesh pass before it
+    # a solution to start from is already a racing line: no continuation before it
     backend = make_backend(model, opts if warm_start is None else attrs.evolve(opts, coarse_intervals=0), progress)
     build = backend.build()
     progress(f"NLP built in {build:.2f} s ({opts.intervals} intervals, degree {opts.degree})")
-    coarse = backend.coarse_mesh() if hasattr(backend, "coarse_mesh") else None
-    if coarse is not None:
-        progress(f"cold start: {coarse.intervals} intervals first, then {opts.intervals} from that solution")
+    coarse = backend.continuation_meshes() if hasattr(backend, "continuation_meshes") else []
+    if coarse:
+        levels = " then ".join(str(m.intervals) for m in coarse)
+        progress(f"cold start: {levels} intervals first, then {opts.intervals} from that solution")
     sol = backend.solve(guess)
     table = solution_table(model, sol, opts.output_step)
     lap_time = float(sol.final("t"))

@@ -14,8 +14,10 @@ CasADi AD of the mapped graph), ``jit`` (compile the interval functions with gcc
 hash in ``$RACESIM_CACHE_DIR/ocp``; about 2.5x faster derivative evaluation, off by default),
 ``warm_duals`` (reuse the multipliers of a warm start: as they are on the same mesh, moved by
 ``racesim.ocp.duals`` to another), ``mesh`` (explicit Mesh, e.g. non-uniform or mixed degree,
-instead of the transcription's uniform one), ``coarse_intervals`` (a cold start first solves that
-many uniform intervals, then starts the mesh from that solution; 0, the default here, turns it off).
+instead of the transcription's uniform one), ``coarse_intervals`` (continuation of a cold start: a
+number or an increasing list of numbers of uniform intervals; the first is solved from the guess, each
+next one from the one before, and the mesh from the last; levels not below the mesh's intervals are
+skipped; 0 or an empty list, the default here, turns it off).
 
 Options are CasADi ``nlpsol`` options (IPOPT ones prefixed ``ipopt.``) merged over
 :data:`IPOPT_DEFAULTS`; warm starts add :data:`WARM_START_OPTIONS` (with duals, on the same mesh
@@ -25,7 +27,7 @@ no multipliers), both overridable by the caller.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
@@ -33,14 +35,16 @@ import numpy as np
 from racesim.ocp.backend import OCPBackend
 from racesim.ocp.duals import transfer_duals
 from racesim.ocp.guess import InitialGuess, guess_on_mesh
-from racesim.ocp.mesh import Mesh, Radau
+from racesim.ocp.mesh import Mesh, Radau, continuation_levels
 from racesim.ocp.problem import LapProblem
 from racesim.ocp.refine import MeshRefinement, interval_errors, refine_mesh
 from racesim.ocp.run import run_nlpsol
 from racesim.ocp.solution import OCPSolution, interpolate
 from racesim.ocp.transcription import LGRTranscription
 
-#: IPOPT defaults: MUMPS, exact Hessian; pivot order 6 (METIS) was 15-25 % faster at >= 1000 intervals
+#: IPOPT defaults: MUMPS, exact Hessian; pivot order 6 (QAMD) was 15-25 % faster than the automatic
+#: choice at >= 1000 intervals in the feasibility probe; on the lap problem at 500 intervals METIS (5)
+#: and PORD (4) took 119 iterations from the same start, AMD (0), QAMD and automatic 86-89
 IPOPT_DEFAULTS: dict[str, Any] = {
     "ipopt.linear_solver": "mumps",
     "ipopt.hessian_approximation": "exact",
@@ -94,7 +98,7 @@ class CasadiLGR(OCPBackend):
         mesh: Mesh | None = None,
         jit: bool = False,
         derivatives: str = "interval",
-        coarse_intervals: int = 0,
+        coarse_intervals: int | Sequence[int] = 0,
     ) -> None:
         super().__init__(problem, transcription=transcription, refinement=refinement, options=options,
                          progress=progress)  # fmt: skip
@@ -104,13 +108,14 @@ class CasadiLGR(OCPBackend):
         if derivatives not in ("interval", "casadi"):
             raise ValueError(f"derivatives must be 'interval' or 'casadi', not {derivatives!r}")
         self.derivatives = derivatives
-        #: a cold start first solves this many uniform intervals and starts from that solution (0: off)
-        self.coarse_intervals = int(coarse_intervals)
+        #: continuation of a cold start: uniform interval counts solved in turn before the mesh (empty: off)
+        self.coarse_intervals = continuation_levels(coarse_intervals)
         self.mesh = mesh or self.transcription.mesh(problem.length)
         self._nlp: LGRTranscription | None = None
         self._solvers: dict[str, Any] = {}
-        #: the transcription (and its solvers) of the mesh used before the current one
-        self._previous: tuple[LGRTranscription, dict[str, Any]] | None = None
+        #: transcriptions (and their solvers) of meshes used before the current one, latest first: the
+        #: continuation meshes and the mesh itself, so a second cold solve builds nothing
+        self._kept: list[tuple[LGRTranscription, dict[str, Any]]] = []
         #: build seconds of transcriptions no solve has reported yet (a kept one is not built again)
         self._unreported_build = 0.0
 
@@ -125,17 +130,19 @@ class CasadiLGR(OCPBackend):
 
     # ----------------------------------------------------------------- build
     def transcribe(self, mesh: Mesh) -> LGRTranscription:
-        """The NLP on ``mesh``: the current one, the one before it (kept, e.g. the coarse start's), or a new one."""
+        """The NLP on ``mesh``: the current one, a kept one (e.g. a continuation mesh's), or a new one."""
         if self._nlp is None or not self._nlp.mesh.same_as(mesh):
-            current = (self._nlp, self._solvers) if self._nlp is not None else None
-            if self._previous is not None and self._previous[0].mesh.same_as(mesh):
-                self._nlp, self._solvers = self._previous
+            if self._nlp is not None:
+                self._kept.insert(0, (self._nlp, self._solvers))
+            found = next((i for i, (nlp, _) in enumerate(self._kept) if nlp.mesh.same_as(mesh)), None)
+            if found is not None:
+                self._nlp, self._solvers = self._kept.pop(found)
             else:
                 compiled = self.jit and self.derivatives == "interval" and self.nlp_solver in ("ipopt", "sqpmethod")
                 self._nlp = LGRTranscription(self.problem, mesh, expand=self.expand, compiled=compiled)
                 self._solvers = {}
                 self._unreported_build += self._nlp.build_time
-            self._previous = current
+            del self._kept[max(1, len(self.coarse_intervals)) :]
             self.mesh = mesh
         return self._nlp
 
@@ -155,23 +162,23 @@ class CasadiLGR(OCPBackend):
         warm_start: OCPSolution | None = None,
         parameters: np.ndarray | None = None,
     ) -> OCPSolution:
-        """Solve from ``guess`` or ``warm_start``; with ``coarse_intervals`` a cold start goes through a coarse mesh.
+        """Solve from ``guess`` or ``warm_start``; with ``coarse_intervals`` a cold start goes through coarser meshes.
 
         The returned solution's ``iterations``, ``build_time`` and ``solve_time`` add up every pass
-        (coarse start, solve, refinement); ``history`` lists the passes one by one.
+        (continuation, solve, refinement); ``history`` lists the passes one by one.
         """
         p = np.asarray(self.problem.parameters if parameters is None else parameters, dtype=float).reshape(-1)
         ref = self.refinement
         history: list[dict[str, Any]] = []
         mesh = warm_start.mesh if warm_start is not None and ref is not None else self.mesh
-        coarse = self.coarse_mesh() if warm_start is None else None
-        if coarse is not None:
-            start = self._solve_on(coarse, guess, None, p)
+        for coarse in self.continuation_meshes() if warm_start is None else []:
+            start = self._solve_on(coarse, guess if warm_start is None else None, warm_start, p)
             history.append(_pass_record(start))
             if start.incomplete:
                 return _with_history(start, history)
-            if start.converged:  # else the requested mesh starts from the guess itself
-                warm_start = start
+            if not start.converged:  # the next mesh starts from the last converged level (or the guess)
+                break
+            warm_start = start
         sol: OCPSolution | None = None
         for _ in range(ref.max_passes if ref is not None else 1):
             if sol is None:
@@ -188,11 +195,10 @@ class CasadiLGR(OCPBackend):
         assert sol is not None
         return _with_history(sol, history)
 
-    def coarse_mesh(self) -> Mesh | None:
-        """The continuation mesh of a cold start (``coarse_intervals`` uniform intervals), or None."""
-        if not self.coarse_intervals or self.coarse_intervals >= self.mesh.intervals:
-            return None
-        return Mesh.uniform(self.problem.length, self.coarse_intervals, self.transcription.degree)
+    def continuation_meshes(self) -> list[Mesh]:
+        """The uniform meshes a cold start solves before its mesh: ``coarse_intervals`` below its intervals."""
+        return [Mesh.uniform(self.problem.length, n, self.transcription.degree)
+                for n in self.coarse_intervals if n < self.mesh.intervals]  # fmt: skip
 
     def solve_on_mesh(
         self,

@@ -15,6 +15,9 @@ Controls and algebraic variables live at the collocation points only (``sum N_k`
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Sequence
+
 import attrs
 import numpy as np
 
@@ -124,3 +127,13 @@ class Radau:
             b = np.asarray(self.breaks, dtype=float)
             return Mesh(b, np.full(len(b) - 1, self.degree))
         return Mesh.uniform(length, self.intervals, self.degree)
+
+
+def continuation_levels(value: int | Sequence[int]) -> tuple[int, ...]:
+    """``coarse_intervals`` as an increasing tuple of interval counts (0 or empty: no continuation)."""
+    levels = (int(value),) if isinstance(value, (int, np.integer)) else tuple(int(n) for n in value)
+    if levels == (0,):
+        return ()
+    if any(n < 1 for n in levels) or any(b <= a for a, b in itertools.pairwise(levels)):
+        raise ValueError(f"coarse_intervals must be 0 or increasing numbers of intervals >= 1, not {value!r}")
+    return levels

@@ -31,7 +31,7 @@ from racesim.sweep import spec as _spec
 from racesim.sweep.config import SweepConfig
 from racesim.sweep.store import Store
 from racesim.sweep.worker import ModelSpec, NominalData, model_key, solve_nominal, solve_point
-from racesim.yamlio import atomic_write_text
+from racesim.yamlio import atomic_write_text, plain
 
 
 @attrs.define
@@ -92,13 +92,13 @@ def solver_settings(cfg: SweepConfig, scenario: Any, overrides: dict[str, Any]) 
     from racesim.lap.solve import SolverOptions, solver_options
 
     base = scenario.section("solver") or SolverOptions()
-    merged = {**attrs.asdict(base), **cfg.solver, **{k: v for k, v in overrides.items() if v is not None}}
+    merged = {**plain(attrs.asdict(base)), **cfg.solver, **{k: v for k, v in overrides.items() if v is not None}}
     opts = solver_options(merged, cfg.file, "solver")
     notes = []
     if opts.refine:
         notes.append("mesh refinement is off in sweeps (every point re-uses the nominal's NLP)")
         opts = attrs.evolve(opts, refine=False)
-    return attrs.asdict(opts), notes
+    return plain(attrs.asdict(opts)), notes  # lists, not tuples: the spec goes to JSON and YAML
 
 
 def _is_failed(row: dict[str, Any]) -> bool:

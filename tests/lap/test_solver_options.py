@@ -21,6 +21,11 @@ ROOT = Path(__file__).resolve().parents[2]
         ({"coarse_intervals": -1}, "solver.coarse_intervals"),
         ({"coarse_intervals": 2}, "solver.coarse_intervals"),
         ({"coarse_intervals": 60.5}, "solver.coarse_intervals"),
+        ({"coarse_intervals": [120, 60]}, "solver.coarse_intervals"),  # not increasing
+        ({"coarse_intervals": [60, 60]}, "solver.coarse_intervals"),
+        ({"coarse_intervals": [0, 60]}, "solver.coarse_intervals"),
+        ({"coarse_intervals": [60, True]}, "solver.coarse_intervals"),
+        ({"coarse_intervals": "60"}, "solver.coarse_intervals"),
         ({"max_iter": 10**400}, "solver.max_iter"),  # too large for a float: no OverflowError escapes
         ({"ipopt": {"tol": 10**400}}, "solver.ipopt.tol"),
         ({"regularisation": {"kappa_rate": -1.0}}, "solver.regularisation.kappa_rate"),
@@ -45,6 +50,10 @@ def test_refinement_and_jit_options_reach_the_backend():
     assert backend.jit is True
     assert backend.refinement.max_passes == 3 and backend.refinement.tol == 1e-4
     assert make_backend(model, SolverOptions(intervals=8), progress=lambda line: None).jit is False
-    assert backend.coarse_intervals == SolverOptions().coarse_intervals
-    off = make_backend(model, solver_options({"coarse_intervals": 0}, "s.yaml", "solver"), progress=lambda line: None)
-    assert off.coarse_intervals == 0 and off.coarse_mesh() is None
+    assert backend.coarse_intervals == SolverOptions().coarse_intervals == (60, 120)
+    assert backend.continuation_meshes() == []  # both levels are not below the 8 intervals
+    for value, levels in ((0, ()), (40, (40,)), ([40, 80], (40, 80))):
+        opts = solver_options({"intervals": 100, "coarse_intervals": value}, "s.yaml", "solver")
+        backend = make_backend(model, opts, progress=lambda line: None)
+        assert backend.coarse_intervals == levels
+        assert [m.intervals for m in backend.continuation_meshes()] == list(levels)

@@ -227,7 +227,18 @@ def test_cold_start_through_a_coarse_mesh() -> None:
     # and reports no build time: each NLP's build (and IPOPT's set-up) is counted by the first solve only
     assert staged.history[0]["build_s"] > 0 and staged.history[1]["build_s"] > 0
     assert again.build_time == 0.0 and [h["build_s"] for h in again.history] == [0.0, 0.0]
+    # a ladder: each level from the one before; all three NLPs are kept, so again nothing is built
+    ladder = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=[10, 20])
+    laddered = ladder.solve()
+    assert [h["intervals"] for h in laddered.history] == [10, 20, 40]
+    assert laddered.converged and laddered.J == pytest.approx(direct.J, rel=1e-6)
+    assert laddered.history[1]["iterations"] < staged.history[0]["iterations"]  # started from the 10's solution
+    assert [h["build_s"] > 0 for h in laddered.history] == [True, True, True]
+    assert [h["build_s"] for h in ladder.solve().history] == [0.0, 0.0, 0.0]
     # no coarse pass when the coarse mesh is not the smaller one, nor on a warm start
     assert len(CasadiLGR(pb, transcription=Radau(4, 10), coarse_intervals=10).solve().history) == 1
+    assert [
+        h["intervals"] for h in CasadiLGR(pb, transcription=Radau(4, 15), coarse_intervals=[10, 20]).solve().history
+    ] == [10, 15]
     warm = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10).solve(warm_start=direct)
     assert len(warm.history) == 1 and warm.J == pytest.approx(direct.J, rel=1e-6)
