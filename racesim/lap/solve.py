@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import contextlib
 import inspect
-import itertools
 import json
 import math
 import time
@@ -71,8 +70,8 @@ class SolverOptions:
         metadata=_doc(
             "continuation of a cold start: solve these uniform meshes in turn, the first from the quasi-steady "
             "guess, each next one and then `intervals` from the one before (levels not below `intervals` are "
-            "skipped; 0 turns it off). The doubling matters: at 500 intervals 60 then 120 took 32-104 final-pass "
-            "iterations where 60 alone took 86-151",
+            "skipped; 0 turns it off). The doubling matters: on Darlington at 250-1000 intervals, curved and flat, "
+            "60 then 120 took 32-132 final-pass iterations where 60 alone took 86-175",
             "0, or a whole number or increasing list of whole numbers from 4 to 20000",
         ),
     )
@@ -122,11 +121,13 @@ def _finite(value: float) -> bool:
 
 def _continuation(value: Any) -> bool:
     """Whether ``value`` is a valid ``solver.coarse_intervals``: 0, a count, or an increasing list of counts."""
-    if value == 0 and isinstance(value, int) and not isinstance(value, bool):
-        return True
-    levels = list(value) if isinstance(value, (list, tuple)) else [value]
-    counts = all(isinstance(n, int) and not isinstance(n, bool) and 4 <= n <= 20000 for n in levels)
-    return counts and all(b > a for a, b in itertools.pairwise(levels))
+    if isinstance(value, (str, bytes, dict)):
+        return False
+    try:
+        levels = continuation_levels(value)
+    except (TypeError, ValueError):
+        return False
+    return all(4 <= n <= 20000 for n in levels)
 
 
 def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:

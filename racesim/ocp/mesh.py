@@ -131,9 +131,10 @@ class Radau:
 
 def continuation_levels(value: int | Sequence[int]) -> tuple[int, ...]:
     """``coarse_intervals`` as an increasing tuple of interval counts (0 or empty: no continuation)."""
-    levels = (int(value),) if isinstance(value, (int, np.integer)) else tuple(int(n) for n in value)
+    levels = (value,) if isinstance(value, (int, np.integer)) else tuple(value)
     if levels == (0,):
         return ()
-    if any(n < 1 for n in levels) or any(b <= a for a, b in itertools.pairwise(levels)):
-        raise ValueError(f"coarse_intervals must be 0 or increasing numbers of intervals >= 1, not {value!r}")
-    return levels
+    whole = all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) for n in levels)
+    if not whole or any(n < 1 for n in levels) or any(b <= a for a, b in itertools.pairwise(levels)):
+        raise ValueError(f"coarse_intervals must be 0 or increasing whole numbers of intervals >= 1, not {value!r}")
+    return tuple(int(n) for n in levels)

@@ -57,3 +57,16 @@ def test_refinement_and_jit_options_reach_the_backend():
         backend = make_backend(model, opts, progress=lambda line: None)
         assert backend.coarse_intervals == levels
         assert [m.intervals for m in backend.continuation_meshes()] == list(levels)
+
+
+@pytest.mark.parametrize("value", [[60.5], [60, 30], [True], "60", [0, 60]])
+def test_continuation_levels_in_python_are_checked_too(value):
+    with pytest.raises(ValueError, match="coarse_intervals"):
+        SolverOptions(coarse_intervals=value)
+
+
+def test_continuation_levels_are_an_increasing_tuple():
+    assert SolverOptions(coarse_intervals=0).coarse_intervals == ()
+    assert SolverOptions(coarse_intervals=[]).coarse_intervals == ()
+    assert SolverOptions(coarse_intervals=40).coarse_intervals == (40,)
+    assert SolverOptions(coarse_intervals=[40, 80]).coarse_intervals == (40, 80)
