@@ -116,6 +116,9 @@ class CasadiLGR(OCPBackend):
         #: transcriptions (and their solvers) of meshes used before the current one, latest first: the
         #: continuation meshes and the mesh itself, so a second cold solve builds nothing
         self._kept: list[tuple[LGRTranscription, dict[str, Any]]] = []
+        #: interval Functions and derivatives by degree, shared by all transcriptions (they do not depend
+        #: on the mesh): a new mesh, e.g. a continuation level or a refinement pass, only assembles its NLP
+        self._interval_code: dict[str, dict[int, Any]] = {}
         #: build seconds of transcriptions no solve has reported yet (a kept one is not built again)
         self._unreported_build = 0.0
 
@@ -139,7 +142,8 @@ class CasadiLGR(OCPBackend):
                 self._nlp, self._solvers = self._kept.pop(found)
             else:
                 compiled = self.jit and self.derivatives == "interval" and self.nlp_solver in ("ipopt", "sqpmethod")
-                self._nlp = LGRTranscription(self.problem, mesh, expand=self.expand, compiled=compiled)
+                self._nlp = LGRTranscription(self.problem, mesh, expand=self.expand, compiled=compiled,
+                                             shared=self._interval_code)  # fmt: skip
                 self._solvers = {}
                 self._unreported_build += self._nlp.build_time
             del self._kept[max(1, len(self.coarse_intervals)) :]

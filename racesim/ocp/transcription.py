@@ -61,7 +61,17 @@ def _bound(lo: np.ndarray, hi: np.ndarray, nom: np.ndarray) -> tuple[np.ndarray,
 class LGRTranscription:
     """The scaled NLP of a lap problem on a given mesh (symbols, bounds, packing helpers)."""
 
-    def __init__(self, problem: LapProblem, mesh: Mesh, *, expand: bool = True, compiled: bool = False) -> None:
+    def __init__(
+        self,
+        problem: LapProblem,
+        mesh: Mesh,
+        *,
+        expand: bool = True,
+        compiled: bool = False,
+        shared: dict[str, dict[int, Any]] | None = None,
+    ) -> None:
+        """``shared``: the interval Functions and derivatives by degree, from (and for) other transcriptions
+        of the same problem with the same ``expand`` and ``compiled`` (they do not depend on the mesh)."""
         t0 = time.perf_counter()
         self.problem = problem
         self.mesh = mesh
@@ -88,7 +98,9 @@ class LGRTranscription:
         self.nU = self.nu * self.n_col
         self.nZ = self.nz * self.n_col
         self.nw = self.nX + self.nU + self.nZ
-        self.interval_functions: dict[int, ca.Function] = {}
+        shared = {} if shared is None else shared
+        self.interval_functions: dict[int, ca.Function] = shared.setdefault("functions", {})
+        self._derivatives: dict[int, dict[str, Any]] = shared.setdefault("derivatives", {})
         self._build()
         self.build_time = time.perf_counter() - t0
 
@@ -219,7 +231,6 @@ class LGRTranscription:
         lam_f = ca.MX.sym("lam_f")
         p = P[: self.np_]
         self.groups: dict[int, np.ndarray] = {}
-        self._derivatives: dict[int, dict[str, Any]] = {}
         J: Any = 0
         g_parts, jac_vals, grad_vals = [], [], []
         jrows, jcols, grows, hrows, hcols = [], [], [], [], []

@@ -235,6 +235,10 @@ def test_cold_start_through_a_coarse_mesh() -> None:
     assert laddered.history[1]["iterations"] < staged.history[0]["iterations"]  # started from the 10's solution
     assert [h["build_s"] > 0 for h in laddered.history] == [True, True, True]
     assert [h["build_s"] for h in ladder.solve().history] == [0.0, 0.0, 0.0]
+    # the three NLPs share one set of interval Functions and derivatives (they do not depend on the mesh)
+    nlps = [ladder.transcribe(m) for m in (*ladder.continuation_meshes(), laddered.mesh)]
+    assert len({id(nlp) for nlp in nlps}) == 3
+    assert len({id(nlp.interval_derivatives(4)["hess"]) for nlp in nlps}) == 1
     # no coarse pass when the coarse mesh is not the smaller one, nor on a warm start
     assert len(CasadiLGR(pb, transcription=Radau(4, 10), coarse_intervals=10).solve().history) == 1
     assert [
