@@ -121,8 +121,6 @@ def _finite(value: float) -> bool:
 
 def _continuation(value: Any) -> bool:
     """Whether ``value`` is a valid ``solver.coarse_intervals``: 0, a count, or an increasing list of counts."""
-    if isinstance(value, (str, bytes, dict)):
-        return False
     try:
         levels = continuation_levels(value)
     except (TypeError, ValueError):

@@ -131,7 +131,12 @@ class Radau:
 
 def continuation_levels(value: int | Sequence[int]) -> tuple[int, ...]:
     """``coarse_intervals`` as an increasing tuple of interval counts (0 or empty: no continuation)."""
-    levels = (value,) if isinstance(value, (int, np.integer)) else tuple(value)
+    if isinstance(value, (int, np.integer)):
+        levels: tuple = (value,)
+    elif isinstance(value, (list, tuple, np.ndarray)):  # not any iterable: a dict's keys or bytes are no levels
+        levels = tuple(value)
+    else:
+        raise ValueError(f"coarse_intervals must be a whole number or a list of them, not {value!r}")
     if levels == (0,):
         return ()
     whole = all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) for n in levels)

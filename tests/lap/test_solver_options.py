@@ -26,6 +26,7 @@ ROOT = Path(__file__).resolve().parents[2]
         ({"coarse_intervals": [0, 60]}, "solver.coarse_intervals"),
         ({"coarse_intervals": [60, True]}, "solver.coarse_intervals"),
         ({"coarse_intervals": "60"}, "solver.coarse_intervals"),
+        ({"coarse_intervals": {60: 1}}, "solver.coarse_intervals"),  # a mapping's keys are no levels
         ({"max_iter": 10**400}, "solver.max_iter"),  # too large for a float: no OverflowError escapes
         ({"ipopt": {"tol": 10**400}}, "solver.ipopt.tol"),
         ({"regularisation": {"kappa_rate": -1.0}}, "solver.regularisation.kappa_rate"),
@@ -59,7 +60,7 @@ def test_refinement_and_jit_options_reach_the_backend():
         assert [m.intervals for m in backend.continuation_meshes()] == list(levels)
 
 
-@pytest.mark.parametrize("value", [[60.5], [60, 30], [True], "60", [0, 60]])
+@pytest.mark.parametrize("value", [[60.5], [60, 30], [True], "60", [0, 60], {60: 1}, b"<x", None])
 def test_continuation_levels_in_python_are_checked_too(value):
     with pytest.raises(ValueError, match="coarse_intervals"):
         SolverOptions(coarse_intervals=value)
