@@ -5,7 +5,9 @@ guess from the quasi-steady lap, whose time is listed apart; the cold start firs
 ``solver.coarse_intervals`` meshes, 60 then 120 intervals by default, and the solve time and
 iterations add up all passes, listed one by one; ``s/iter`` is the final pass's), iterations, lap time, peak
 memory (each configuration in its own process, so the peak is its own), and a warm re-solve
-after one spring-rate change (``k_rl`` +5 %). The solver options are the scenario's
+after one spring-rate change (``k_rl`` +5 %); "cold in all" includes the check for sliding tyres
+that ``racesim solve`` makes (a slide would make it solve once more, which this benchmark does not
+do: it prints the number of sliding spans instead). The solver options are the scenario's
 (``scenarios/darlington.yaml``) with the intervals and ``--jit`` from the command line.
 
     .venv/bin/python bench/ocp_darlington.py                       # 250 500 1000 2000 intervals
@@ -32,6 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     import attrs
 
+    from racesim.lap.sliding import sliding_spans
     from racesim.lap.solve import SolverOptions, guess_from_qss, make_backend
     from racesim.model import CarOnTrack
     from racesim.scenario import load_scenario
@@ -49,6 +52,9 @@ def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     t1 = time.perf_counter()
     sol = backend.solve(guess)
     solve_wall = time.perf_counter() - t1  # all passes, with the coarse mesh's build
+    t1 = time.perf_counter()
+    spans = sliding_spans(model, sol, opts.slide_limit) if opts.slide_limit else []  # as racesim solve checks
+    check_wall = time.perf_counter() - t1
     row = {
         "intervals": intervals,
         "nlp_variables": len(sol.w) if getattr(sol, "w", None) is not None else None,
@@ -62,6 +68,8 @@ def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
         "J": float(sol.J),
         "qss_s": qss_wall,
         "qss_lap_s": qss_lap,
+        "slide_check_s": check_wall,
+        "sliding_spans": len(spans),
     }
     if warm:
         car2 = car.replace("suspension.k_rl", car.suspension.params.k_rl * 1.05)
@@ -110,9 +118,10 @@ def main(argv: list[str] | None = None) -> int:
             f"{r.get('warm_iterations', 0):>7} {r['peak_MiB']:>9.0f} {r['status']}"
         )
         passes = ", ".join(f"{n_} intervals {it} it {t:.1f} s" for n_, it, t in r["passes"])
-        cold = r["qss_s"] + r["build_s"] + r["solve_s"]
+        cold = r["qss_s"] + r["build_s"] + r["solve_s"] + r["slide_check_s"]
         print(f"      cold in all {cold:.1f} s = quasi-steady guess {r['qss_s']:.1f} s (QSS lap {r['qss_lap_s']:.3f} s)"
-              f" + build + solve; passes: {passes}")  # fmt: skip
+              f" + build + solve + slide check {r['slide_check_s']:.2f} s ({r['sliding_spans']} sliding spans); "
+              f"passes: {passes}")  # fmt: skip
     return 0
 
 

@@ -119,6 +119,8 @@ def _run(args: argparse.Namespace, guard: Any) -> int:
             figures.write_all({kind: res.table}, folder, res.model.surface)
         s = res.summary
         state = "converged" if s["converged"] else f"NOT CONVERGED ({s['status']}), last iterate saved"
+        if s["warnings"]:
+            state += f" (with {len(s['warnings'])} warning{'s' if len(s['warnings']) > 1 else ''}, above)"
         print(
             f"{kind}: lap {s['lap_time_s']:.3f} s, J {s['J']:.3f}, {s['iterations']} iterations, "
             f"build {s['build_wall_s']:.2f} s, solve {s['solve_wall_s']:.1f} s: {state}",

@@ -25,6 +25,8 @@ import numpy as np
 from racesim import registry
 from racesim.csvio import format_csv, read_csv
 from racesim.errors import ConfigError
+from racesim.lap.sliding import describe as describe_sliding
+from racesim.lap.sliding import sliding_spans
 from racesim.loading import check_keys
 from racesim.model import CarOnTrack
 from racesim.ocp import InitialGuess, Radau
@@ -87,6 +89,19 @@ class SolverOptions:
     max_iter: int = _option(1500, "IPOPT iteration limit per solve", int, "1 to 1000000")
     qss_step: float = _option(10.0, "station step of the quasi-steady initial guess, m", float, "> 0")
     output_step: float = _option(1.0, "row step of `solution.csv`, m", float, "> 0")
+    slide_limit: float = _option(
+        2.0,
+        "warn when a converged solution runs a tyre beyond this multiple of the slip angle of its pure-slip "
+        "lateral-force peak at any collocation point (racesim.lap.sliding): the mark of a spurious local "
+        "optimum with sawing steering; 0 turns the check off",
+        float,
+        "0, or a number >= 1",
+    )
+    slide_retry: bool = _option(
+        True,
+        "when a cold start's solution slides (`slide_limit`), solve once more from a quasi-steady guess at "
+        "half the station step (at most 10 m) and keep the converged solution with the lower J",
+    )
     ipopt: dict = attrs.field(
         factory=dict,
         metadata=_doc("IPOPT options (without the `ipopt.` prefix) over the lap defaults `LAP_IPOPT`", "name: value"),
@@ -109,6 +124,8 @@ class SolverOptions:
             raise ValueError("solver.degree must be between 1 and 12")
         if not all(4 <= n <= 20000 for n in self.coarse_intervals):
             raise ValueError("solver.coarse_intervals must be 0 or numbers of intervals between 4 and 20000")
+        if not (self.slide_limit == 0 or 1 <= self.slide_limit < math.inf):
+            raise ValueError("solver.slide_limit must be 0 or a finite number >= 1")
 
 
 def _finite(value: float) -> bool:
@@ -165,12 +182,19 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
             isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value) or value <= 0
         ):
             raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected="a finite number > 0", found=value)
+    value = data.get("slide_limit")
+    if value is not None and (
+        isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value)
+        or not (value == 0 or value >= 1)
+    ):  # fmt: skip
+        raise ConfigError("bad value", file=file, key=f"{key}.slide_limit", expected="0 (off) or a finite number >= 1",
+                          found=value)  # fmt: skip
     value = data.get("coarse_intervals")
     if value is not None and not _continuation(value):
         raise ConfigError("bad value", file=file, key=f"{key}.coarse_intervals",
                           expected="0 (off), or a whole number or increasing list of whole numbers from 4 to "
                           "20000", found=value)  # fmt: skip
-    for flag in ("refine", "jit"):
+    for flag in ("refine", "jit", "slide_retry"):
         if flag in data and not isinstance(data[flag], bool):
             raise ConfigError("wrong type", file=file, key=f"{key}.{flag}", expected="true or false", found=data[flag])
     if "backend" in data and not isinstance(data["backend"], str):
@@ -265,6 +289,32 @@ def write_table(path: Path, table: dict[str, np.ndarray], comments: list[str]) -
     atomic_write_text(path, format_csv(header, data, comments))
 
 
+def _sliding(model: CarOnTrack, sol: Any, opts: SolverOptions) -> list[Any]:
+    """The tyres' slides past ``opts.slide_limit`` in a converged ``sol`` (none when the check is off)."""
+    return sliding_spans(model, sol, opts.slide_limit) if opts.slide_limit and sol.converged else []
+
+
+def _solve_again(
+    model: CarOnTrack, backend: Any, sol: Any, spans: list[Any], opts: SolverOptions, progress: Any
+) -> tuple[Any, list[Any], dict[str, Any]]:
+    """One more cold solve from a quasi-steady guess at finer stations; the better converged solution is kept.
+
+    Returns the kept solution, its slides and a record for ``summary.json``.
+    """
+    step = min(opts.qss_step / 2, 10.0)
+    progress(f"{describe_sliding(spans, opts.slide_limit)}; solving again from a guess at {step:g} m stations")
+    guess, qss_lap = guess_from_qss(model, step)
+    progress(f"quasi-steady lap {qss_lap:.3f} s")
+    again = backend.solve(guess)
+    kept = bool(again.converged and again.J < sol.J)
+    record = {"qss_step": step, "first_J": float(sol.J), "second_J": float(again.J),
+              "second_converged": bool(again.converged), "kept": "second" if kept else "first"}  # fmt: skip
+    progress(f"second solve: J {again.J:.4f} against {sol.J:.4f}: the {record['kept']} is kept")
+    if kept:
+        return again, _sliding(model, again, opts), record
+    return sol, spans, record
+
+
 def solve_scenario(
     scenario: Any,
     surface_kind: str,
@@ -304,6 +354,18 @@ def solve_scenario(
         levels = " then ".join(str(m.intervals) for m in coarse)
         progress(f"cold start: {levels} intervals first, then {opts.intervals} from that solution")
     sol = backend.solve(guess)
+    spans = _sliding(model, sol, opts)
+    retry = None
+    if spans and warm_start is None and opts.slide_retry:
+        sol, spans, retry = _solve_again(model, backend, sol, spans, opts, progress)
+    warnings = []
+    if spans:
+        warnings.append(
+            f"{describe_sliding(spans, opts.slide_limit)}. This is likely a spurious local optimum (sawing "
+            "steering): solve again from another guess (solver.qss_step) or warm-start from another solution"
+        )
+    for line in warnings:
+        progress(f"warning: {line}")
     table = solution_table(model, sol, opts.output_step)
     lap_time = float(sol.final("t"))
     summary = {
@@ -326,6 +388,9 @@ def solve_scenario(
         "track": str(scenario.track_path),
         "car": car.name,
         "qss_lap_time_s": qss_lap,
+        "warnings": warnings,
+        "sliding": [attrs.asdict(span) for span in spans],
+        "slide_retry": retry,
         "paper_table_1_s": {"measured": 30.60, "industrial": 29.78, "optimal_flat": 30.48, "optimal_curved": 30.63},
     }
     comments = [

@@ -30,6 +30,12 @@ ROOT = Path(__file__).resolve().parents[2]
         ({"max_iter": 10**400}, "solver.max_iter"),  # too large for a float: no OverflowError escapes
         ({"ipopt": {"tol": 10**400}}, "solver.ipopt.tol"),
         ({"regularisation": {"kappa_rate": -1.0}}, "solver.regularisation.kappa_rate"),
+        ({"slide_limit": 0.5}, "solver.slide_limit"),  # below 1 would flag tyres short of their peak
+        ({"slide_limit": -1}, "solver.slide_limit"),
+        ({"slide_limit": True}, "solver.slide_limit"),
+        ({"slide_limit": "2"}, "solver.slide_limit"),
+        ({"slide_limit": float("inf")}, "solver.slide_limit"),
+        ({"slide_retry": "yes"}, "solver.slide_retry"),
     ],
 )
 def test_bad_solver_values_name_their_key(data, key):
@@ -71,3 +77,10 @@ def test_continuation_levels_are_an_increasing_tuple():
     assert SolverOptions(coarse_intervals=[]).coarse_intervals == ()
     assert SolverOptions(coarse_intervals=40).coarse_intervals == (40,)
     assert SolverOptions(coarse_intervals=[40, 80]).coarse_intervals == (40, 80)
+
+
+@pytest.mark.parametrize("value", [0.5, -1.0, float("inf"), float("nan")])
+def test_slide_limit_in_python_is_checked_too(value):
+    with pytest.raises(ValueError, match="slide_limit"):
+        SolverOptions(slide_limit=value)
+    assert SolverOptions(slide_limit=0).slide_limit == 0.0 and SolverOptions().slide_limit == 2.0

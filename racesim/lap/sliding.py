@@ -1,0 +1,82 @@
+"""Tyres sliding past their peak in a lap solution: the mark of a spurious local optimum.
+
+A minimum-lap-time solution keeps every tyre near or below the slip angle of its pure-slip
+lateral-force peak. From some initial guesses IPOPT converges instead to a local optimum in which the
+steering saws from side to side and the front tyres run at two to six times their peak slip angle
+(a synthetic Darlington with a 14.4 m width, guessed at 50 m stations: 30.35 s against 29.12 s). This
+module finds such stretches, for any tyre component, at the collocation points of a solution.
+
+Symbols: ``alpha`` slip angle (rad), ``alpha*`` the slip angle of the tyre's largest pure-slip lateral
+force at the point's load and on the same side (found on a 0.002 rad grid up to 0.6 rad, at 33 loads
+spanning the solution's and interpolated between them), ``s`` (m).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import attrs
+import casadi as ca
+import numpy as np
+
+from racesim.chassis import CORNERS
+
+#: slip-angle grid (rad) on which the pure-slip lateral-force peak is looked for
+ALPHA_GRID = np.arange(0.002, 0.6 + 1e-9, 0.002)
+
+
+@attrs.frozen
+class SlideSpan:
+    """A stretch of the lap where one tyre runs beyond ``limit`` times its peak slip angle."""
+
+    corner: str
+    s_start: float
+    s_end: float
+    worst_ratio: float
+
+    def describe(self) -> str:
+        return f"{self.corner} at s = {self.s_start:.0f}-{self.s_end:.0f} m (up to {self.worst_ratio:.1f}x)"
+
+
+def peak_slip_angles(tyre: Any, fz: np.ndarray, load_points: int = 33) -> tuple[np.ndarray, np.ndarray]:
+    """``alpha*`` (rad) for positive and for negative slip angles at each signed load ``fz`` (N).
+
+    The peak is found at ``load_points`` loads spanning those of ``fz`` and interpolated between them.
+    """
+    fz = np.asarray(fz, dtype=float).reshape(-1)
+    loads = np.linspace(fz.min(), fz.max(), load_points) if fz.size else fz
+    a, f = ca.SX.sym("alpha"), ca.SX.sym("fz")
+    fy = ca.Function("fy", [a, f], [tyre.forces(0.0, a, f).fy])
+    n, m = ALPHA_GRID.size, loads.size
+    peaks = []
+    for sign in (1.0, -1.0):
+        force = np.asarray(fy.map(n * m)(np.repeat(sign * ALPHA_GRID, m), np.tile(loads, n)))
+        peak = ALPHA_GRID[np.argmax(np.abs(force).reshape(n, m), axis=0)]
+        peaks.append(np.interp(fz, loads, peak))
+    return peaks[0], peaks[1]
+
+
+def sliding_spans(model: Any, sol: Any, limit: float) -> list[SlideSpan]:
+    """Stretches where a tyre's ``|alpha| / alpha*`` exceeds ``limit`` at the collocation points of ``sol``."""
+    s = np.asarray(sol.s_collocation, dtype=float)
+    if s.size == 0 or not np.all(np.isfinite(sol.x)):
+        return []
+    table = sol.sample(s)
+    spans: list[SlideSpan] = []
+    for c in CORNERS:
+        alpha, fz = np.asarray(table[f"alpha_{c}"]), np.asarray(table[f"fz_{c}"])
+        positive, negative = peak_slip_angles(model.car.tyres[c], fz)
+        ratio = np.abs(alpha) / np.where(alpha >= 0.0, positive, negative)
+        over = ratio > limit
+        # runs of consecutive collocation points over the limit
+        edges = np.flatnonzero(np.diff(np.r_[0, over.astype(int), 0]))
+        for start, stop in zip(edges[::2], edges[1::2]):
+            spans.append(SlideSpan(c, float(s[start]), float(s[stop - 1]), float(ratio[start:stop].max())))
+    return sorted(spans, key=lambda span: (span.s_start, span.corner))
+
+
+def describe(spans: list[SlideSpan], limit: float, most: int = 4) -> str:
+    """One line for the CLI and ``summary.json``."""
+    listed = "; ".join(span.describe() for span in spans[:most])
+    more = f"; and {len(spans) - most} more" if len(spans) > most else ""
+    return f"tyres slide beyond {limit:g}x their peak slip angle: {listed}{more}"
