@@ -73,8 +73,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{s['status']}); paper measured 30.60 s")  # fmt: skip
     if s["slide_retry"]:
         r = s["slide_retry"]
+        second = "interrupted" if r.get("interrupted") else f"J {r['second_J']:.3f}"
         print(f"  the first solution slid (J {r['first_J']:.3f}): solved again from a {r['qss_step']:g} m guess "
-              f"(J {r['second_J']:.3f}), the {r['kept']} kept")  # fmt: skip
+              f"({second}), the {r['kept']} kept")  # fmt: skip
     for line in s["warnings"]:
         print(f"  warning: {line}")
     return 0 if s["converged"] else 1

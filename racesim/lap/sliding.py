@@ -2,8 +2,8 @@
 
 A minimum-lap-time solution keeps every tyre near or below the slip angle of its pure-slip
 lateral-force peak. From some initial guesses IPOPT converges instead to a local optimum in which the
-steering saws from side to side and the front tyres run at two to six times their peak slip angle
-(a synthetic Darlington with a 14.4 m width, guessed at 50 m stations: 30.35 s against 29.12 s). This
+steering saws from side to side and the front tyres run at two to nine times their peak slip angle
+(a synthetic Darlington with a 14.4 m width, guessed at 50 m stations: 30.35 s; at 10 m: 29.12 s). This
 module finds such stretches, for any tyre component, at the collocation points of a solution.
 
 Symbols: ``alpha`` slip angle (rad), ``alpha*`` the slip angle of the tyre's largest pure-slip lateral

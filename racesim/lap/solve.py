@@ -299,13 +299,20 @@ def _solve_again(
 ) -> tuple[Any, list[Any], dict[str, Any]]:
     """One more cold solve from a quasi-steady guess at finer stations; the better converged solution is kept.
 
-    Returns the kept solution, its slides and a record for ``summary.json``.
+    Returns the kept solution, its slides and a record for ``summary.json``. An interruption (SIGINT
+    while guessing, or an interrupted second solve) keeps the first solution and says so in the record.
     """
     step = min(opts.qss_step / 2, 10.0)
     progress(f"{describe_sliding(spans, opts.slide_limit)}; solving again from a guess at {step:g} m stations")
-    guess, qss_lap = guess_from_qss(model, step)
-    progress(f"quasi-steady lap {qss_lap:.3f} s")
-    again = backend.solve(guess)
+    try:
+        guess, qss_lap = guess_from_qss(model, step)
+        progress(f"quasi-steady lap {qss_lap:.3f} s")
+        again = backend.solve(guess)
+    except KeyboardInterrupt:
+        again = None
+    if again is None or again.incomplete:
+        progress("second solve interrupted: the first solution is kept")
+        return sol, spans, {"qss_step": step, "first_J": float(sol.J), "interrupted": True, "kept": "first"}
     kept = bool(again.converged and again.J < sol.J)
     record = {"qss_step": step, "first_J": float(sol.J), "second_J": float(again.J),
               "second_converged": bool(again.converged), "kept": "second" if kept else "first"}  # fmt: skip
@@ -373,7 +380,7 @@ def solve_scenario(
         "J": float(sol.J),
         "status": sol.status,
         "converged": bool(sol.converged),
-        "incomplete": bool(getattr(sol, "incomplete", False)),
+        "incomplete": bool(getattr(sol, "incomplete", False)) or bool(retry and retry.get("interrupted")),
         "iterations": int(sol.iterations),
         "intervals": int(sol.mesh.intervals if hasattr(sol.mesh, "intervals") else opts.intervals),
         "degree": opts.degree,

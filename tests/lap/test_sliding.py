@@ -150,3 +150,28 @@ def test_no_retry_when_warm_started_or_turned_off(tmp_path, monkeypatch, retried
     assert "fl at s = 5-9 m (up to 4.0x)" in warning and "spurious local optimum" in warning
     assert any(line.startswith("warning: tyres slide") for line in lines)
     assert res.summary["sliding"] == [{"corner": "fl", "s_start": 5.0, "s_end": 9.0, "worst_ratio": 4.0}]
+
+
+def test_an_interrupted_retry_keeps_the_first_solution_and_says_so(tmp_path, monkeypatch):
+    from racesim.lap import solve
+
+    real_guess = solve.guess_from_qss
+    steps = []
+
+    def guess_then_interrupt(model, step):
+        steps.append(step)
+        if len(steps) > 1:
+            raise KeyboardInterrupt  # SIGINT while the second guess is computed
+        return real_guess(model, step)
+
+    monkeypatch.setattr(solve, "sliding_spans", lambda model, sol, limit: [sliding.SlideSpan("fr", 1.0, 2.0, 3.0)])
+    monkeypatch.setattr(solve, "guess_from_qss", guess_then_interrupt)
+    lines: list[str] = []
+    opts = solve.SolverOptions(intervals=20, qss_step=60.0, coarse_intervals=0, output_step=5.0)
+    res = solve.solve_scenario(load_scenario(SCENARIO), "flat", tmp_path, opts=opts, progress=lines.append)
+    assert steps == [60.0, 10.0]
+    assert res.summary["incomplete"] and res.summary["converged"]  # the run stopped; its solution had converged
+    assert res.summary["slide_retry"] == {"qss_step": 10.0, "first_J": res.summary["J"], "interrupted": True,
+                                          "kept": "first"}  # fmt: skip
+    assert "second solve interrupted: the first solution is kept" in lines
+    assert (tmp_path / "solution.csv").is_file() and (tmp_path / "summary.json").is_file()
