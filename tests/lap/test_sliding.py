@@ -65,8 +65,8 @@ def test_spans_are_the_runs_of_points_beyond_the_limit(car):
     assert spans[0].worst_ratio == pytest.approx(2.5, rel=0.03)
     assert spans[2].worst_ratio == pytest.approx(3.0, rel=0.03)
     assert sliding.sliding_spans(_Model(car), sol, 3.2) == []
-    # each tyre against its own peak: 1.9x the fr peak is over 2x the (smaller) fl peak at the fl load
-    assert peak_fl < peak_fr
+    # each tyre is measured against its own peak: 2.1x the fl peak would be under 2x the fr one
+    assert 2.1 * peak_fl < 2.0 * peak_fr
     sol = _Solution(s, {"fl": np.full_like(s, 2.1 * peak_fl)}, fz_fl)
     (span,) = sliding.sliding_spans(_Model(car), sol, 2.0)
     assert (span.corner, span.s_start, span.s_end) == ("fl", 0, 995)
