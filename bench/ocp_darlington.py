@@ -34,8 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     import attrs
 
-    from racesim.lap.sliding import sliding_spans
-    from racesim.lap.solve import SolverOptions, guess_from_qss, make_backend
+    from racesim.lap.solve import SolverOptions, guess_from_qss, make_backend, slides
     from racesim.model import CarOnTrack
     from racesim.scenario import load_scenario
 
@@ -53,7 +52,7 @@ def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     sol = backend.solve(guess)
     solve_wall = time.perf_counter() - t1  # all passes, with the coarse mesh's build
     t1 = time.perf_counter()
-    spans = sliding_spans(model, sol, opts.slide_limit) if opts.slide_limit else []  # as racesim solve checks
+    spans = slides(model, sol, opts)  # the check racesim solve makes
     check_wall = time.perf_counter() - t1
     row = {
         "intervals": intervals,

@@ -289,7 +289,7 @@ def write_table(path: Path, table: dict[str, np.ndarray], comments: list[str]) -
     atomic_write_text(path, format_csv(header, data, comments))
 
 
-def _sliding(model: CarOnTrack, sol: Any, opts: SolverOptions) -> list[Any]:
+def slides(model: CarOnTrack, sol: Any, opts: SolverOptions) -> list[Any]:
     """The tyres' slides past ``opts.slide_limit`` in a converged ``sol`` (none when the check is off)."""
     return sliding_spans(model, sol, opts.slide_limit) if opts.slide_limit and sol.converged else []
 
@@ -310,15 +310,15 @@ def _solve_again(
         again = backend.solve(guess)
     except KeyboardInterrupt:
         again = None
+    record: dict[str, Any] = {"qss_step": step, "first_J": float(sol.J)}
     if again is None or again.incomplete:
         progress("second solve interrupted: the first solution is kept")
-        return sol, spans, {"qss_step": step, "first_J": float(sol.J), "interrupted": True, "kept": "first"}
+        return sol, spans, {**record, "interrupted": True, "kept": "first"}
     kept = bool(again.converged and again.J < sol.J)
-    record = {"qss_step": step, "first_J": float(sol.J), "second_J": float(again.J),
-              "second_converged": bool(again.converged), "kept": "second" if kept else "first"}  # fmt: skip
+    record.update(second_J=float(again.J), second_converged=bool(again.converged), kept="second" if kept else "first")
     progress(f"second solve: J {again.J:.4f} against {sol.J:.4f}: the {record['kept']} is kept")
     if kept:
-        return again, _sliding(model, again, opts), record
+        return again, slides(model, again, opts), record
     return sol, spans, record
 
 
@@ -361,7 +361,7 @@ def solve_scenario(
         levels = " then ".join(str(m.intervals) for m in coarse)
         progress(f"cold start: {levels} intervals first, then {opts.intervals} from that solution")
     sol = backend.solve(guess)
-    spans = _sliding(model, sol, opts)
+    spans = slides(model, sol, opts)
     retry = None
     if spans and warm_start is None and opts.slide_retry:
         sol, spans, retry = _solve_again(model, backend, sol, spans, opts, progress)
