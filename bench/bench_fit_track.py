@@ -2,12 +2,15 @@
 
 Prints the wall time (target <= 30 s) and the accuracy figures against the analytic track
 (targets: centre line RMS <= 5 cm, banking RMS <= 0.2 deg, edge camber RMS <= 0.5 deg, Omega_z RMS
-relative error <= 2 %, half-width RMS <= 5 cm), then fits the public TUM files IMS.csv and
-Norisring.csv (../shared/data/tracks) when present. With ``--lap`` it also solves the curved lap
-of scenarios/darlington.yaml on the generating and the fitted track (40 intervals, the procedure of
-racesim.fitting.lapcheck; target |gap| < 0.1 %; about a minute more).
+relative error <= 2 %, half-width RMS <= 5 cm), then fits public TUM files of
+../shared/data/tracks (5 m stations, plan view; ``--corpus``, default IMS, Norisring and Spielberg)
+when present, at the default step (``racesim.fitting.run.default_step``: the station spacing) times
+each ``--step-factors`` entry (default 1; ``1,0.5`` compares with half the spacing), printing fit
+time and centre/edge residuals (target: a 5 km circuit in a few seconds). With ``--lap`` it also
+solves the curved lap of scenarios/darlington.yaml on the generating and the fitted track (40
+intervals, the procedure of racesim.fitting.lapcheck; target |gap| < 0.1 %; about a minute more).
 
-    .venv/bin/python bench/bench_fit_track.py [--out DIR] [--lap]
+    .venv/bin/python bench/bench_fit_track.py [--out DIR] [--lap] [--corpus A,B] [--step-factors 1,0.5]
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ import time
 from pathlib import Path
 
 from racesim.fitting import generator, ocp, report, survey
-from racesim.fitting.run import fit_survey
+from racesim.fitting.run import default_step, fit_survey
 from racesim.track import load_track
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,10 +37,29 @@ TARGETS = {
 }
 
 
+def fit_corpus_circuit(path: Path, factor: float, out: Path) -> None:
+    """Fit one TUM circuit (flat) at ``factor`` times the default step; print time and residuals (cm)."""
+    t0 = time.perf_counter()
+    sv = survey.read_tum(path)
+    step = factor * default_step(sv)
+    r = fit_survey(sv, ocp.FitOptions(step=step, surface="flat"), out / f"{path.stem.lower()}.yaml", log=lambda s: None)
+    r.pop("_surface")
+    res = r["residuals"]
+    cm = {k: f"{v['rms_m'] * 100:.1f}/{v['max_m'] * 100:.0f}" for k, v in res.items()}
+    print(
+        f"{path.stem} (TUM, step {r['step_m']:.2f} m = {factor:g} x default): length {r['length_m']:.0f} m, "
+        f"{r['nodes']} nodes, {r['ipopt']['status']} in {r['ipopt']['iterations']} it, "
+        f"{time.perf_counter() - t0:.1f} s; RMS/max cm: centre {cm['centre']}, left {cm['left_edge']}, "
+        f"right {cm['right_edge']}"
+    )
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="folder for the fitted tracks and reports (default: a temporary one)")
     ap.add_argument("--lap", action="store_true", help="also compare the lap on the fitted and generating tracks")
+    ap.add_argument("--corpus", default="IMS,Norisring,Spielberg", help="TUM circuits to fit (comma separated)")
+    ap.add_argument("--step-factors", default="1", help="multiples of the default step to fit them at")
     args = ap.parse_args()
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="bench_fit_"))
     truth = load_track(ROOT / "tracks" / "darlington.yaml").surface("curved")
@@ -81,26 +103,14 @@ def main() -> int:
             f"generating [{laps['truth']}] s, fitted [{laps['fitted']}] s; best {lc['truth_s']:.4f} / "
             f"{lc['fitted_s']:.4f} s, gap {gap} (target |gap| < 0.1 %), {time.perf_counter() - t0:.0f} s"
         )
-    for name, step in (("IMS", 5.0), ("Norisring", 5.0)):
+    factors = [float(f) for f in args.step_factors.split(",")]
+    for name in args.corpus.split(","):
         path = DATA / f"{name}.csv"
         if not path.is_file():
             print(f"{name}: {path} absent, skipped")
             continue
-        t0 = time.perf_counter()
-        r = fit_survey(
-            survey.read_tum(path),
-            ocp.FitOptions(step=step, surface="flat"),
-            out / f"{name.lower()}.yaml",
-            log=lambda s: None,
-        )
-        r.pop("_surface")
-        res = r["residuals"]
-        print(
-            f"{name} (TUM, step {step} m): length {r['length_m']:.2f} m, {r['ipopt']['status']} in "
-            f"{r['ipopt']['iterations']} it, {time.perf_counter() - t0:.1f} s; centre RMS "
-            f"{res['centre']['rms_m'] * 100:.1f} cm (max {res['centre']['max_m'] * 100:.1f}), edges RMS "
-            f"{res['left_edge']['rms_m'] * 100:.1f}/{res['right_edge']['rms_m'] * 100:.1f} cm"
-        )
+        for factor in factors:
+            fit_corpus_circuit(path, factor, out)
     print(f"outputs in {out}")
     return 0
 

@@ -4,15 +4,18 @@ Run: ``python examples/04_fit_track.py [--small]``. The paper fits its track fun
 LiDAR survey by a secondary optimal-control problem (Sections 2-3); racesim's version is
 :mod:`racesim.fitting` (also ``racesim fit-track SURVEY.csv --format tum --out tracks/NAME.yaml``).
 
-1. A survey with a known answer: the synthetic Darlington sampled as a TUM file (columns
-   ``x_m, y_m, z_m, w_tr_right_m, w_tr_left_m, banking_rad`` in the surveyors' z-up frame, i.e.
-   racesim's ``(x, -y, -z)``; widths along the banked road; centre-line stations every
-   ``station_step`` m with 1 cm of Gaussian noise on every coordinate and width, 0.05 deg on the
-   banking). A TUM file has no cross-section shape, so the fit is the ``flat`` variant, and it is
+1. A survey with a known answer: the synthetic Darlington sampled as a TUM file by
+   :func:`racesim.fitting.generator.write_tum` (columns ``x_m, y_m, z_m, w_tr_right_m,
+   w_tr_left_m, banking_rad`` in the surveyors' z-up frame, i.e. racesim's ``(x, -y, -z)``; TUM's
+   convention: plan-view widths, banking positive raising the LEFT edge, so this anticlockwise
+   oval's turns carry negative values; centre-line stations every ``station_step`` m with 1 cm of
+   Gaussian noise on every coordinate and width, 0.05 deg on the banking). A TUM file has no
+   cross-section shape, so the fit is the ``flat`` variant, and it is
    compared with the true flat Darlington: centre-line, banking, width and curvature errors
    (:func:`racesim.fitting.report.accuracy`).
 2. If ``../shared/data/tracks/IMS.csv`` (the TUM racetrack database's Indianapolis, no elevation)
-   is present beside the repository, it is fitted too (a level track).
+   is present beside the repository, it is fitted too (a level track, at the default step: the
+   file's 5 m station spacing).
 
 Residuals are the distances from each survey point to the fitted surface's centre line and
 boundaries; each fit writes its track YAML, ``*_fit_report.json`` and ``*_fit_residuals.png``
@@ -25,34 +28,14 @@ from __future__ import annotations
 import _common
 import numpy as np
 
-from racesim.csvio import format_csv
+from racesim.fitting.generator import write_tum
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.report import accuracy
 from racesim.fitting.run import fit_survey
 from racesim.fitting.survey import read_tum
 from racesim.track import load_track
-from racesim.yamlio import atomic_write_text
 
 IMS = _common.ROOT.parent / "shared" / "data" / "tracks" / "IMS.csv"
-TO_SURVEY = np.array([1.0, -1.0, -1.0])  # racesim inertial axes (z down) -> survey frame (z up)
-
-
-def tum_survey(surface, path, station_step: float, noise: float = 0.01, seed: int = 3):
-    """Write ``surface`` sampled as a TUM CSV (module docstring); returns the path."""
-    rng = np.random.default_rng(seed)
-    s = np.arange(0.0, surface.length, station_step)
-    c = surface.position(s, np.zeros_like(s)) * TO_SURVEY
-    wr, wl = np.asarray(surface.half_width_right(s)), np.asarray(surface.half_width_left(s))
-    bank = np.radians(surface.lateral_slope_deg(s, np.zeros_like(s)))
-    k = len(s)
-    data = np.column_stack([
-        c[:, 0] + rng.normal(0, noise, k), c[:, 1] + rng.normal(0, noise, k), c[:, 2] + rng.normal(0, noise, k),
-        wr + rng.normal(0, noise, k), wl + rng.normal(0, noise, k), bank + rng.normal(0, np.radians(0.05), k),
-    ])  # fmt: skip
-    header = ("x_m", "y_m", "z_m", "w_tr_right_m", "w_tr_left_m", "banking_rad")
-    note = [f"SYNTHETIC TUM survey of the synthetic Darlington (flat variant), stations every {station_step} m",
-            f"noise {noise} m on coordinates and widths, 0.05 deg on banking; frame z UP"]  # fmt: skip
-    return atomic_write_text(path, format_csv(header, data, note, fmt="{:.5f}"))
 
 
 def show(rep: dict) -> None:
@@ -64,6 +47,8 @@ def show(rep: dict) -> None:
               f"at s = {v['max_at_s_m']:.0f} m ({v['points']} points)")  # fmt: skip
     c = rep["closure"]
     print(f"  closure {c['position_gap_m']:.2e} m, heading turns {c['heading_turns']:+.6f}")
+    b = rep["banking"]
+    print(f"  banked toward the inside of the turns by {b['inward_bank_deg']:+.2f} deg (curvature-weighted mean)")
     for w in rep["warnings"]:
         print(f"  note: {w}")
 
@@ -76,7 +61,8 @@ def main() -> int:
 
     print(f"1. synthetic Darlington as a TUM survey (stations every {station_step} m), fitted on a {step} m grid")
     truth = load_track(_common.TRACK).surface("flat")
-    csv = tum_survey(truth, out / "darlington_tum.csv", station_step)
+    csv = write_tum(truth, out / "darlington_tum.csv", station_step, noise=0.01, banking_noise=np.radians(0.05),
+                    seed=3, label="of the synthetic Darlington (flat variant)")  # fmt: skip
     print(f"wrote {csv}")
     sv = read_tum(csv)
     opt = FitOptions(step=step, surface="flat", max_iter=max_iter)
@@ -107,8 +93,8 @@ def main() -> int:
     print(f"wrote {out / 'darlington_fit.yaml'}, darlington_fit_fit_report.json, darlington_fit_fit_residuals.png")
 
     if IMS.is_file():
-        ims_step = 20.0 if small else 5.0
-        print(f"\n2. {IMS} (TUM racetrack database), fitted on a {ims_step} m grid")
+        ims_step = 20.0 if small else None  # None: the survey's 5 m station spacing
+        print(f"\n2. {IMS} (TUM racetrack database), fitted on a {ims_step or 'default'} m grid")
         sv = read_tum(IMS)
         rep = fit_survey(sv, FitOptions(step=ims_step, surface="flat", max_iter=max_iter), out / "ims_fit.yaml",
                          name="Indianapolis (TUM)", source={"input": str(IMS), "format": "tum"},

@@ -1,4 +1,4 @@
-"""``racesim fit-track INPUT.csv --format tum|edges3d|cloud --out tracks/NAME.yaml``: fit a track to a survey.
+"""``racesim fit-track INPUT.csv [--format tum|edges3d|bounds3d|cloud] --out tracks/NAME.yaml``: fit a track to a survey.
 
 The paper's secondary optimal-control problem (Sections 2–3; :mod:`racesim.fitting.ocp`) solved
 with CasADi + IPOPT; IPOPT prints one line per iteration on stdout. Writes the track YAML
@@ -8,6 +8,12 @@ with CasADi + IPOPT; IPOPT prints one line per iteration on stdout. Writes the t
 IPOPT at its next iteration, writes the last iterate marked incomplete (``"incomplete": true`` in
 the report, ``# INCOMPLETE`` in the YAML), leaves no file half-written and exits 130; a signal
 before the fit starts exits 130 without writing. Survey frames and formats: :mod:`racesim.fitting.survey`.
+
+Without ``--format`` the layout is told by the file's header (:func:`racesim.fitting.survey.detect_format`,
+printed); without ``--step`` the step comes from the survey's station spacing
+(:func:`racesim.fitting.run.default_step`, printed and in the report). ``--banking-sign reversed``
+reads a tum ``banking_rad`` column whose sign is the opposite of TUM's; a fitted track banked toward
+the outside of its turns is a warning that names it.
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ from pathlib import Path
 
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.run import fit_survey, output_paths
-from racesim.fitting.survey import FORMATS, read_survey
+from racesim.fitting.survey import BANKING_SIGNS, FORMATS, detect_format, read_survey
 
 NAME = "fit-track"
 EXIT_INTERRUPTED = 130
@@ -27,11 +33,25 @@ HELP = "fit a track (centre line, widths, camber) to survey data by a secondary 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     d = FitOptions()
     parser.add_argument("input", help="survey CSV (header row required)")
-    parser.add_argument("--format", required=True, choices=FORMATS, help="survey format")
-    parser.add_argument("--boundaries", help="boundary CSV (edges3d or tum) for --format cloud")
+    parser.add_argument(
+        "--format", choices=FORMATS, help="survey format (default: told by the file's header, docs/model.md §3.1)"
+    )
+    parser.add_argument("--boundaries", help="boundary CSV (tum, edges3d or bounds3d) for --format cloud")
+    parser.add_argument(
+        "--banking-sign",
+        choices=BANKING_SIGNS,
+        default="tum",
+        help="sign of a tum file's banking_rad: tum (TUM's own: positive raises the LEFT edge; default) "
+        "or reversed (positive raises the right edge)",
+    )
     parser.add_argument("--out", required=True, help="track YAML to write (report and PNG go beside it)")
     parser.add_argument("--reverse", action="store_true", help="fit for the opposite running direction (Appendix 1)")
-    parser.add_argument("--step", type=float, default=d.step, help=f"grid step in s, m (default {d.step})")
+    parser.add_argument(
+        "--step",
+        type=float,
+        default=d.step,
+        help="grid step in s, m (default: the survey's station spacing, at least 2 m; printed)",
+    )
     parser.add_argument(
         "--surface", choices=("flat", "curved"), help="surface variant to fit (default curved with a cloud, else flat)"
     )
@@ -68,7 +88,11 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace, guard) -> int:
     import sys
 
-    sv = read_survey(args.input, args.format, args.boundaries)
+    fmt = args.format
+    if fmt is None:
+        fmt = detect_format(args.input)
+        print(f"fit-track: {args.input}: format {fmt} (detected from the header)")
+    sv = read_survey(args.input, fmt, args.boundaries, args.banking_sign)
     surface = args.surface or ("curved" if sv.cloud is not None else "flat")
     opt = FitOptions(
         step=args.step,
@@ -84,7 +108,9 @@ def _run(args: argparse.Namespace, guard) -> int:
         max_iter=args.max_iter,
         print_level=0 if args.quiet else 5,
     )
-    source = {"input": str(args.input), "format": args.format}
+    source = {"input": str(args.input), "format": fmt, "format_detected": args.format is None}
+    if sv.banking_sign is not None:
+        source["banking_sign"] = sv.banking_sign
     if args.boundaries:
         source["boundaries"] = str(args.boundaries)
     guard.set_mode("flag")  # a signal now stops IPOPT at its next iteration; the files still get written whole
@@ -98,7 +124,8 @@ def _run(args: argparse.Namespace, guard) -> int:
         return EXIT_INTERRUPTED
     r = rep["residuals"]
     print(
-        f"length {rep['length_m']:.3f} m, {rep['nodes']} nodes; IPOPT {rep['ipopt']['status']} in "
+        f"length {rep['length_m']:.3f} m, {rep['nodes']} nodes of {rep['step_m']:.3f} m "
+        f"({'--step' if rep['step']['requested'] else 'step chosen from the survey'}); IPOPT {rep['ipopt']['status']} in "
         f"{rep['ipopt']['iterations']} iterations, {rep['wall_time_s']:.1f} s"
     )
     for ch, v in r.items():

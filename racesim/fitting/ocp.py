@@ -76,7 +76,8 @@ _B = slice(8, 11)
 class FitOptions:
     """Weights and settings of the fit (defaults: MODEL_NOTES §6 practice, tuned on the synthetic Darlington)."""
 
-    step: float = attrs.field(default=2.0, converter=float)
+    #: grid step in s, m; None: chosen from the survey by :func:`racesim.fitting.run.default_step`
+    step: float | None = attrs.field(default=None, converter=attrs.converters.optional(float))
     surface: str = attrs.field(default="curved", validator=attrs.validators.in_(("flat", "curved")))
     w_centre: float = 1.0  # 1/m^2 per station
     w_edge: float = 1.0
@@ -101,6 +102,8 @@ class FitOptions:
     def __attrs_post_init__(self) -> None:
         for k in ("step", "w_centre", "w_edge", "w_cloud", "huber_delta"):
             v = getattr(self, k)
+            if k == "step" and v is None:
+                continue
             if not (math.isfinite(v) and v > 0):
                 raise ConfigError("must be a positive number", key=k, found=v)
         for k in ("reg_euler", "reg_bank", "reg_width", "reg_camber", "ridge_camber"):

@@ -15,6 +15,14 @@ the NLP, so they also check the export. Each survey point is associated with the
 
 :func:`accuracy` compares a fitted surface with a known truth (the synthetic survey's track)
 station by station (every 1 m of the truth, projected onto the fit).
+
+:func:`inward_bank` is the guard against a survey read with the wrong banking sign: the
+curvature-weighted mean bank toward the inside of the turns,
+``B = integral(Omega_z phi ds) / integral(|Omega_z| ds)``. A left turn has ``Omega_z < 0`` and
+is banked inward (outside, right edge up) with ``phi < 0`` (:mod:`racesim.surfaces.base`); a right
+turn has both signs the other way; so ``Omega_z phi > 0`` wherever a road is banked into its turn.
+Below :data:`ADVERSE_BANK_DEG` the track falls toward the outside of most of its turning, as no
+real circuit does.
 """
 
 from __future__ import annotations
@@ -29,6 +37,13 @@ from racesim.fitting.projection import Guess, project
 from racesim.fitting.survey import Survey
 from racesim.surfaces.local_data import LOCAL_DATA_NAMES
 from racesim.yamlio import atomic_write_text
+
+#: ``B`` (deg) below which a fitted track counts as adversely banked. Ovals are banked into their
+#: turns (Indianapolis 9 deg, Darlington 23-25 deg: ``B`` of about their turn banking); road
+#: courses have crossfalls of 1-2 deg that fall either way from corner to corner, so their ``B``
+#: stays within about a degree of 0; a plan-view file gives exactly 0. The same oval read with the
+#: reversed sign gives ``-B`` (Indianapolis about -9 deg). -3 deg lies clear of both.
+ADVERSE_BANK_DEG = -3.0
 
 
 def fine_guess(surface: Any, ds: float = 0.5) -> Guess:
@@ -147,3 +162,14 @@ def closure(surface: Any) -> dict[str, float]:
         "heading_error_rad": float(abs(turns - round(turns)) * 2 * math.pi),
         "heading_turns": float(turns),
     }
+
+
+def inward_bank(surface: Any, ds: float = 1.0) -> dict[str, Any]:
+    """``B``, the curvature-weighted mean bank toward the inside of the turns (module docstring), deg,
+    on a uniform grid of about ``ds`` m, and whether it is adverse (below :data:`ADVERSE_BANK_DEG`)."""
+    n = max(16, round(surface.length / ds))
+    q = surface.local_data_grid(np.arange(n) * (surface.length / n))
+    omega_z = q[LOCAL_DATA_NAMES.index("Omega_z")]
+    phi = q[LOCAL_DATA_NAMES.index("phi")]
+    bank = math.degrees(float(np.sum(omega_z * phi) / np.sum(np.abs(omega_z))))
+    return {"inward_bank_deg": bank, "adverse_below_deg": ADVERSE_BANK_DEG, "adverse": bank < ADVERSE_BANK_DEG}

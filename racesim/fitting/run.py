@@ -9,10 +9,26 @@ closure check must pass).
 
 Data-sufficiency rules (ConfigError): at least one boundary station per two grid steps
 (``stations >= N / 2``), and for a cloud at least two points per step on average.
+
+Default step (``FitOptions.step`` None, ``racesim fit-track`` without ``--step``):
+:func:`default_step` gives one grid node per survey station, ``h = L0 / N`` with
+``N = min(stations, floor(L0 / MIN_DEFAULT_STEP), floor(cloud points / 2))`` (``L0`` the station
+polyline's length): the station spacing (5 m on the TUM racetrack database), never finer than
+:data:`MIN_DEFAULT_STEP`, and never finer than the data rules allow. On the TUM circuits a finer
+grid changes nothing: at half the spacing the edge residuals of Spielberg, Norisring, Budapest,
+Silverstone and Spa moved by at most 0.5 cm RMS and 4 cm max, for 1.5 to 2.1 times the fit time.
+Their metre-sized maxima sit in 8-15 m hairpins and width steps of the data, where the curvature
+and width penalties round the line: ``reg_euler`` 100 times smaller cut Spielberg's and
+Norisring's centre-line maxima from 1.7 m to 0.3-0.5 m and their edge maxima by half.
+
+Banking guard: every fit reports :func:`racesim.fitting.report.inward_bank` of the written track;
+an adverse one (falling toward the outside of most of the turning) is a warning naming the option
+that reads the survey's banking the other way.
 """
 
 from __future__ import annotations
 
+import math
 import tempfile
 import time
 from collections.abc import Callable
@@ -40,16 +56,37 @@ def output_paths(out: str | Path) -> dict[str, Path]:
     }
 
 
+#: Finest grid step the default takes, m: the ~2 m of MODEL_NOTES §6 at which the weights were
+#: tuned on the synthetic Darlington's 1 m boundary survey.
+MIN_DEFAULT_STEP = 2.0
+#: Fewest grid nodes :func:`racesim.fitting.projection.initial_guess` accepts.
+MIN_NODES = 16
+
+
+def station_spacing(sv: Survey) -> float:
+    """Mean distance between the survey's centre stations, m."""
+    return sv.polyline_length() / sv.stations
+
+
+def default_step(sv: Survey) -> float:
+    """The grid step when none is given: one node per station, at least ``MIN_DEFAULT_STEP`` (module docstring), m."""
+    length = sv.polyline_length()
+    nodes = min(sv.stations, math.floor(length / MIN_DEFAULT_STEP))
+    if sv.cloud is not None:
+        nodes = min(nodes, len(sv.cloud) // 2)
+    return length / max(nodes, MIN_NODES)  # too sparse a survey for 16 nodes: check_sufficient says so
+
+
 def check_sufficient(sv: Survey, n_nodes: int, opt: FitOptions) -> None:
     """ConfigError when the survey is too sparse for the step (module docstring)."""
-    spacing = sv.polyline_length() / sv.stations
+    spacing = station_spacing(sv)
     if sv.stations < n_nodes / 2:
         raise ConfigError(
             "too few survey stations for the step",
             file=sv.file,
             key="--step",
-            expected=f"a step of at least {spacing / 2:.2f} m (stations every {spacing:.2f} m), "
-            f"or at least {int(np.ceil(n_nodes / 2))} stations",
+            expected=f"a step of at least {spacing / 2:.2f} m (stations every {spacing:.2f} m; without --step "
+            f"the step is chosen from the spacing), or at least {int(np.ceil(n_nodes / 2))} stations",
             found=f"{sv.stations} stations for {n_nodes} steps of {opt.step} m",
             has_found=True,
         )
@@ -91,6 +128,10 @@ def fit_survey(
         )
     if not sv.has_heights:
         warnings.append("the survey has no elevations: the track is fitted level (mu = phi = 0)")
+    step = step_choice(sv, opt.step)
+    opt = attrs.evolve(opt, step=step["step_m"])
+    if not step["requested"]:
+        log(f"fit-track: {step['rule']}")
     g = initial_guess(sv, opt.step)
     check_sufficient(sv, g.n, opt)
     log(
@@ -106,7 +147,8 @@ def fit_survey(
         warnings.append(f"{res.rejected_outside} cloud points beyond the boundaries (+{opt.outside_margin} m) rejected")
     paths = output_paths(out)
     track_name = name or paths["track"].stem
-    mapping = track_mapping(res, opt, name=track_name, source=dict(source or {}, reverse=bool(reverse)))
+    source = dict(source or {}, reverse=bool(reverse))
+    mapping = track_mapping(res, opt, name=track_name, source=source)
     if res.interrupted:
         mapping["generator"]["incomplete"] = True
     gap0 = close_exported(mapping)
@@ -129,7 +171,13 @@ def fit_survey(
             return _interrupted_without_track(res, opt, warnings, time.perf_counter() - t0, paths, exc)
         surf = track.surface(opt.surface if opt.surface in track.variants else "flat")
     res_arrays = report.residuals(surf, sv, opt.huber_delta, res.cloud_used)
+    bank = dict(report.inward_bank(surf), banking_sign=sv.banking_sign)
+    if bank["adverse"]:
+        warnings.append(adverse_banking_warning(sv, bank["inward_bank_deg"]))
     rep = _report(res, opt, surf, res_arrays, warnings, time.perf_counter() - t0, paths)
+    rep["step"] = step
+    rep["banking"] = bank
+    rep["source"] = source
     report.plot_residuals(res_arrays, paths["png"], title=f"{track_name}: fit residuals")
     report.write_json(paths["report"], rep)
     header = f"# Track fitted by 'racesim fit-track' (racesim.fitting); report: {paths['report'].name}\n"
@@ -139,6 +187,38 @@ def fit_survey(
     yamlio.dump(paths["track"], mapping, header=header)
     rep["_surface"] = surf
     return rep
+
+
+def step_choice(sv: Survey, requested: float | None) -> dict[str, Any]:
+    """The grid step to fit with (``requested``, or :func:`default_step`) and how it was chosen, for the report."""
+    spacing = station_spacing(sv)
+    if requested is not None:
+        return {"step_m": requested, "requested": True, "station_spacing_m": spacing, "rule": "given (--step)"}
+    step = default_step(sv)
+    rule = (
+        f"step {step:.3f} m chosen from the survey (one grid node per station, stations every {spacing:.3f} m; "
+        f"at least {MIN_DEFAULT_STEP} m{'' if sv.cloud is None else ' and 2 cloud points per step'}); "
+        "--step to override"
+    )
+    return {"step_m": step, "requested": False, "station_spacing_m": spacing, "rule": rule}
+
+
+def adverse_banking_warning(sv: Survey, bank_deg: float) -> str:
+    """The warning for a fitted track banked toward the outside of its turns, naming what flips it."""
+    what = (
+        f"the fitted banking falls toward the outside of the turns (curvature-weighted mean bank toward the "
+        f"inside {bank_deg:+.1f} deg, below {report.ADVERSE_BANK_DEG} deg; no real circuit is banked so)"
+    )
+    if sv.banking_sign is not None:
+        other = "tum" if sv.banking_sign == "reversed" else "reversed"
+        return (
+            f"{what}: the file's banking_rad was read with the {sv.banking_sign} sign (tum: positive raises the "
+            f"LEFT edge); if it uses the other sign, fit again with --banking-sign {other}"
+        )
+    return (
+        f"{what}: check that the file's z axis points up and that its left and right columns are the left "
+        "and right of the running direction"
+    )
 
 
 def _interrupted_without_track(

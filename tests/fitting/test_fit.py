@@ -119,3 +119,26 @@ def test_ims_tum_file(tmp_path):
     assert 3900 < rep["length_m"] < 4100  # Indianapolis: 2.5 mi = 4023 m
     assert rep["closure"]["heading_turns"] == pytest.approx(round(rep["closure"]["heading_turns"]), abs=1e-9)
     assert rep["residuals"]["centre"]["rms_m"] < 0.15
+
+
+def test_bounds3d_darlington_fits_back(tmp_path, capsys):
+    """The TUM 3D tools' boundary layout of a real 3D circuit, here the synthetic Darlington's flat variant
+    (banked 2-25 deg, its centre line 1.5 m up and down around the lap) sampled every 4 m with 2 cm noise per coordinate,
+    fitted by ``racesim fit-track`` with neither --format nor --step: the fit meets issue [C]'s accuracy
+    targets against the generating track (centre line and half-widths 5 cm RMS, banking 0.2 deg RMS)."""
+    from racesim.cli import main
+
+    truth = load_track(ROOT / "tracks" / "darlington.yaml").surface("flat")
+    spec = generator.SurveySpec(boundary_step=4.0, cloud_density=0.0, seed=7)
+    path = generator.write_bounds3d(generator.sample(truth, spec), tmp_path / "dar_bounds.csv", "of darlington")
+    assert path.read_text().splitlines()[2] == ",".join(survey.BOUNDS3D_REQUIRED)
+    rc = main(["fit-track", str(path), "--out", str(tmp_path / "dar.yaml"), "--quiet"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "format bounds3d (detected from the header)" in out
+    rep = json.loads((tmp_path / "dar_fit_report.json").read_text())
+    assert rep["step"]["step_m"] == pytest.approx(4.0, rel=1e-3) and not rep["banking"]["adverse"]
+    acc = report.accuracy(load_track(tmp_path / "dar.yaml").surface("flat"), truth)
+    assert acc["centre_rms_m"] <= 0.05
+    assert acc["banking_rms_deg"] <= 0.2
+    assert acc["half_width_left_rms_m"] <= 0.05 and acc["half_width_right_rms_m"] <= 0.05

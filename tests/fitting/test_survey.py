@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import attrs
 import numpy as np
 import pytest
 
@@ -12,7 +13,7 @@ from racesim.errors import ConfigError
 from racesim.fitting import survey
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.projection import initial_guess
-from racesim.fitting.run import check_sufficient
+from racesim.fitting.run import check_sufficient, default_step
 
 R = 100.0
 HEADER = "x_m,y_m,w_tr_right_m,w_tr_left_m"
@@ -52,15 +53,39 @@ def test_tum_commented_header_and_frame(tmp_path):
     assert not sv.has_heights
 
 
-def test_tum_banked_oval_loads_with_positive_banking_raising_the_right_edge(tmp_path):
-    xy = circle()
-    rows = [f"{x:.6f},{y:.6f},6.0,6.0,0.0,{math.radians(20)}" for x, y in xy]
-    sv = survey.read_tum(write_tum(tmp_path / "b.csv", xy, extra=",z_m,banking_rad", rows=rows))
+def banked_circle(tmp_path: Path, banking_deg: float, w: float = 6.0, name: str = "b.csv") -> Path:
+    """The anticlockwise circle with plan-view widths ``w`` and a constant ``banking_rad`` column."""
+    rows = [f"{x:.6f},{y:.6f},{w},{w},0.0,{math.radians(banking_deg)}" for x, y in circle()]
+    return write_tum(tmp_path / name, circle(), extra=",z_m,banking_rad", rows=rows)
+
+
+def test_tum_banking_follows_tum_negative_raises_the_right_edge_and_widths_are_plan_view(tmp_path):
+    """TUM's banking_rad is the road frame's roll in ISO axes (y left, z up): positive raises the LEFT edge,
+    so an anticlockwise oval banked up on the outside (right) has negative values; widths are plan view."""
+    sv = survey.read_tum(banked_circle(tmp_path, -20.0))
+    beta = math.radians(20)
     up_right = -(sv.right[:, 2] - sv.centre[:, 2])  # z down
-    assert np.allclose(up_right, 6.0 * math.sin(math.radians(20)), atol=1e-6)
+    up_left = -(sv.left[:, 2] - sv.centre[:, 2])
+    assert np.allclose(up_right, 6.0 * math.tan(beta), atol=1e-6) and np.allclose(up_left, -6.0 * math.tan(beta))
+    # plan view: the boundaries' plan radii are R -+ w whatever the banking
+    assert np.allclose(np.linalg.norm(sv.right[:, :2], axis=1), R + 6.0, atol=1e-3)
+    assert np.allclose(np.linalg.norm(sv.left[:, :2], axis=1), R - 6.0, atol=1e-3)
+    assert np.allclose(np.linalg.norm(sv.right - sv.centre, axis=1), 6.0 / math.cos(beta), atol=1e-3)  # along road
     g = initial_guess(sv, 5.0)
-    # banked up on the outside (right) of a left turn: phi < 0 (racesim.surfaces.base)
-    assert np.allclose(g.phi, -math.radians(20), atol=1e-3)
+    # banked up on the outside (right) of a left turn: phi < 0 (racesim.surfaces.base), = TUM's banking_rad
+    assert np.allclose(g.phi, -beta, atol=1e-3)
+    assert sv.banking_sign == "tum"
+
+
+def test_banking_sign_reversed_reads_the_opposite_convention(tmp_path):
+    """--banking-sign reversed: a file written with positive values raising the right edge gives the same road."""
+    tum = survey.read_tum(banked_circle(tmp_path, -20.0, name="tum.csv"))
+    rev = survey.read_tum(banked_circle(tmp_path, +20.0, name="rev.csv"), "reversed")
+    assert np.allclose(rev.left, tum.left) and np.allclose(rev.right, tum.right)
+    assert rev.banking_sign == "reversed"
+    assert survey.read_tum(write_tum(tmp_path / "plain.csv", circle())).banking_sign is None
+    with pytest.raises(ConfigError, match="unknown banking sign"):
+        survey.read_tum(tmp_path / "tum.csv", "left")
 
 
 @pytest.mark.parametrize(
@@ -149,3 +174,89 @@ def test_cloud_needs_boundaries(tmp_path):
         survey.read_survey(p, "cloud")
     with pytest.raises(ConfigError, match="unknown survey format"):
         survey.read_survey(p, "las")
+
+
+def ring_boundaries(n: int = 200) -> tuple[np.ndarray, np.ndarray]:
+    """Left (inside, 5 m) and right (outside, 6 m, 0.5 m higher) boundaries of the anticlockwise circle, z up."""
+    c = circle(n)
+    left = np.column_stack([c * (1 - 5 / R), np.zeros(n)])
+    right = np.column_stack([c * (1 + 6 / R), np.full(n, 0.5)])
+    return left, right
+
+
+def write_columns(path: Path, header: tuple[str, ...], data: np.ndarray, comment: str = "") -> Path:
+    body = "\n".join(",".join(f"{v:.6f}" for v in row) for row in data)
+    path.write_text(comment + ",".join(header) + "\n" + body + "\n")
+    return path
+
+
+def test_bounds3d_reads_as_the_same_road_as_edges3d(tmp_path):
+    """TUM's boundary layout (right boundary first) and edges3d give identical stations, racesim axes."""
+    left, right = ring_boundaries()
+    b = survey.read_bounds3d(write_columns(tmp_path / "b.csv", survey.BOUNDS3D_REQUIRED, np.hstack([right, left])))
+    e = survey.read_edges3d(write_columns(tmp_path / "e.csv", survey.EDGES_REQUIRED, np.hstack([left, right])))
+    assert b.fmt == "bounds3d" and b.centre_is_midpoint and b.has_heights
+    assert np.array_equal(b.left, e.left) and np.array_equal(b.right, e.right)
+    assert np.allclose(b.right[:, 2], -0.5)  # z up 0.5 m -> racesim z down -0.5 m
+    with pytest.raises(ConfigError, match="swapped"):  # columns of the two sides exchanged
+        survey.read_bounds3d(write_columns(tmp_path / "s.csv", survey.BOUNDS3D_REQUIRED, np.hstack([left, right])))
+
+
+def test_formats_are_told_apart_by_their_header(tmp_path):
+    left, right = ring_boundaries(20)
+    files = {
+        "tum": write_tum(tmp_path / "t.csv", circle(20)),  # commented TUM header
+        "edges3d": write_columns(tmp_path / "e.csv", survey.EDGES_REQUIRED, np.hstack([left, right])),
+        "bounds3d": write_columns(
+            tmp_path / "b.csv", survey.BOUNDS3D_REQUIRED, np.hstack([right, left]), comment="# from a 3D tool\n"
+        ),
+        "cloud": write_columns(tmp_path / "c.csv", survey.CLOUD_REQUIRED, left),
+    }
+    for fmt, path in files.items():
+        assert survey.detect_format(path) == fmt
+    assert survey.read_survey(files["bounds3d"]).fmt == "bounds3d"
+    assert survey.read_survey(files["cloud"], boundaries=files["bounds3d"]).stations == 20
+    # an extra column still names the layout, and its reader then refuses the column
+    p = write_tum(tmp_path / "x.csv", circle(20), extra=",speed", rows=[f"{x},{y},6,5,1" for x, y in circle(20)])
+    assert survey.detect_format(p) == "tum"
+    with pytest.raises(ConfigError, match="unknown column 'speed'"):
+        survey.read_survey(p)
+
+
+def test_unknown_header_names_the_file_and_lists_the_layouts(tmp_path):
+    p = tmp_path / "odd.csv"
+    p.write_text("east,north,width\n1,2,3\n")
+    with pytest.raises(ConfigError) as exc:
+        survey.read_survey(p)
+    text = str(exc.value)
+    assert "odd.csv" in text and "matches no known survey layout" in text
+    for fmt, cols in survey.LAYOUTS.items():
+        assert f"{fmt}: {', '.join(cols)}" in text
+    both = tmp_path / "both.csv"
+    both.write_text(",".join(survey.TUM_REQUIRED + survey.CLOUD_REQUIRED) + "\n" + ",".join(["1"] * 7) + "\n")
+    with pytest.raises(ConfigError, match="matches several layouts"):
+        survey.detect_format(both)
+    with pytest.raises(ConfigError, match="no header row"):
+        (tmp_path / "empty.csv").write_text("# nothing\n")
+        survey.detect_format(tmp_path / "empty.csv")
+
+
+def test_banking_sign_needs_a_banking_column(tmp_path):
+    left, right = ring_boundaries()
+    p = write_columns(tmp_path / "b.csv", survey.BOUNDS3D_REQUIRED, np.hstack([right, left]))
+    with pytest.raises(ConfigError, match="bounds3d format has no banking column"):
+        survey.read_survey(p, banking_sign="reversed")
+
+
+def test_default_step_is_the_station_spacing(tmp_path):
+    """One grid node per station (here 2 pi R / 100 = 6.28 m), at least 2 m; a cloud can make it coarser."""
+    sv = survey.read_tum(write_tum(tmp_path / "c.csv", circle(100)))
+    h = default_step(sv)
+    assert h == pytest.approx(sv.polyline_length() / 100, rel=1e-12)
+    assert initial_guess(sv, h).n == 100
+    check_sufficient(sv, initial_guess(sv, h).n, FitOptions(step=h))
+    dense = survey.read_tum(write_tum(tmp_path / "d.csv", circle(1000)))  # 0.63 m spacing
+    assert default_step(dense) == pytest.approx(dense.polyline_length() / math.floor(dense.polyline_length() / 2))
+    cloud = attrs.evolve(sv, cloud=np.zeros((61, 3)))  # 61 points: 30 nodes, 2 points each
+    assert initial_guess(cloud, default_step(cloud)).n == 30
+    check_sufficient(cloud, 30, FitOptions(step=default_step(cloud)))

@@ -162,6 +162,7 @@ NEW_COMMANDS = {
     "solve": lambda bad, out: ["solve", str(bad), "--out", str(out)],
     "sweep": lambda bad, out: ["sweep", str(bad), "--out", str(out)],
     "fit-track": lambda bad, out: ["fit-track", str(bad), "--format", "tum", "--out", str(out / "t.yaml")],
+    "fit-track detected": lambda bad, out: ["fit-track", str(bad), "--out", str(out / "t.yaml")],
     "report --telemetry": lambda bad, out: ["report", str(out), "--telemetry", str(bad)],
     "report": lambda bad, out: ["report", str(bad)],
 }
@@ -176,7 +177,8 @@ def test_other_commands_with_bad_files(tmp_path, capsys, command, bad):
     module = command.split()[0].replace("-", "_")
     if not (Path(pkg.__path__[0]) / f"{module}.py").exists():
         pytest.skip(f"racesim {command} does not exist yet")
-    path = _write(tmp_path, bad, BAD_YAML[bad], ".csv" if command in ("fit-track", "report --telemetry") else ".yaml")
+    csv_input = command in ("fit-track", "fit-track detected", "report --telemetry")
+    path = _write(tmp_path, bad, BAD_YAML[bad], ".csv" if csv_input else ".yaml")
     out = tmp_path / "out"
     rc = main(NEW_COMMANDS[command](path, out))
     _check_one_line(rc, capsys.readouterr().err)

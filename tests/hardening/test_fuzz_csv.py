@@ -60,7 +60,9 @@ def _wind_tunnel_path(p):
 SURVEY_READERS = {
     "tum": lambda p: survey.read_tum(p),
     "edges3d": lambda p: survey.read_edges3d(p),
+    "bounds3d": lambda p: survey.read_bounds3d(p),
     "cloud": lambda p: survey.read_cloud(p, p),
+    "detected": lambda p: survey.read_survey(p, boundaries=p),
 }
 FILE_READERS = {
     "telemetry": _telemetry_path,
@@ -141,7 +143,7 @@ def test_survey_rings(tmp_path, fmt, n, radius, bad, bad_at):
         cols = ["x_m", "y_m", "w_tr_right_m", "w_tr_left_m"]
         data = [[f"{radius * np.cos(t):.9g}", f"{radius * np.sin(t):.9g}", "5", "5"] for t in a]
     else:
-        cols = list(survey.EDGES_REQUIRED)
+        cols = list(survey.BOUNDS3D_REQUIRED if fmt == "bounds3d" else survey.EDGES_REQUIRED)
         data = [
             [
                 f"{r * np.cos(t):.9g}" if k == 0 else f"{r * np.sin(t):.9g}" if k == 1 else "0"
