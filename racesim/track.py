@@ -13,7 +13,8 @@ inertial z down, ``n`` positive to the right)::
       phi: [...]
       # ... or curvatures of eq. (4) with the start angles:
       # Omega_x: [...], Omega_y: [...], Omega_z: [...], theta0: 0, mu0: 0, phi0: 0
-      turns: -1                         # winding of theta (-1 anticlockwise); derived for curvatures
+      turns: -1                         # whole turns theta winds by: -1 anticlockwise, +1 clockwise,
+                                        # 0 a figure of eight; default: the theta grid's; derived for curvatures
       origin: [0, 0, 0]                 # x_C(0), m
     half_width_left: [...]              # m, left boundary at n = -w_l
     half_width_right: [...]             # m, right boundary at n = +w_r
@@ -101,7 +102,7 @@ class Track:
             )
             for k in _EULER:
                 base[k] = _array(cl[k], file, f"centre_line.{k}", n)
-            base["turns"] = _number(cl.get("turns", -1.0), file, "centre_line.turns")
+            base["turns"] = _number(cl["turns"], file, "centre_line.turns") if "turns" in cl else self._grid_turns(base)
         elif all(k in cl for k in _OMEGA):
             allowed = dict.fromkeys(("s", *_OMEGA), True) | {k: False for k in ("theta0", "mu0", "phi0", "origin")}
             check_keys(cl, allowed, file, "centre_line.")
@@ -147,6 +148,12 @@ class Track:
         self._cache: dict[tuple[str, str, str], Any] = {}
         for name in self.variants:  # build each once: closure and model errors surface at load time
             self.surface(name)
+
+    @staticmethod
+    def _grid_turns(base: Mapping[str, Any]) -> float:
+        from racesim.surfaces.road import grid_turns
+
+        return float(grid_turns(base["theta"]))
 
     def _from_curvatures(self, cl: Mapping[str, Any], s: np.ndarray, file: str) -> dict[str, Any]:
         from racesim.surfaces.centreline import euler_from_curvatures
@@ -236,7 +243,7 @@ def _turns(surface: Any, ds: float = 1.0, radius_limit: float = 1000.0) -> list[
 def track_summary(track: Track) -> dict[str, Any]:
     """Closure, length, turns (min radius, mid-turn banking), camber variation, boundary elevations."""
     from racesim.surfaces.darlington import boundary_ranges, camber_variation
-    from racesim.surfaces.road import heading_turns
+    from racesim.surfaces.road import heading_turns, winding_sense
 
     ref = track.reference
     out: dict[str, Any] = {"kind": "track", "name": track.name, "file": track.file}
@@ -247,8 +254,9 @@ def track_summary(track: Track) -> dict[str, Any]:
     out["length"] = f"{track.length:.3f} m" + (f" (paper {ref['length_m']} m)" if "length_m" in ref else "")
     out["grid"] = f"{len(surf0.centre.s)} points, step {track.length / len(surf0.centre.s):.3f} m"
     out["variants"] = ", ".join(f"{k} ({v['model']})" for k, v in track.variants.items())
-    sense = "anticlockwise" if turns < 0 else "clockwise"
-    out["closure"] = f"|x_C(L) - x_C(0)| = {gap:.2e} m (limit 0.01 m); heading turns {turns:+.12f} ({sense})"
+    out["closure"] = (
+        f"|x_C(L) - x_C(0)| = {gap:.2e} m (limit 0.01 m); heading turns {turns:+.12f} ({winding_sense(turns)})"
+    )
     for k, (a, b, rmin) in enumerate(_turns(surf0), 1):
         mid = 0.5 * (a + b)
         bank = float(surf0.lateral_slope_deg(mid, 0.0)[0])

@@ -24,6 +24,7 @@ from pathlib import Path
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.run import fit_survey, output_paths
 from racesim.fitting.survey import BANKING_SIGNS, FORMATS, detect_format, read_survey
+from racesim.surfaces.road import winding_sense
 
 NAME = "fit-track"
 EXIT_INTERRUPTED = 130
@@ -131,7 +132,8 @@ def _run(args: argparse.Namespace, guard) -> int:
     for ch, v in r.items():
         print(f"  {ch:15s} RMS {v['rms_m'] * 100:7.2f} cm, max {v['max_m'] * 100:7.2f} cm ({v['points']} points)")
     c = rep["closure"]
-    print(f"  closure: {c['position_gap_m']:.2e} m, heading turns {c['heading_turns']:+.9f}")
+    sense = winding_sense(c["heading_turns"])
+    print(f"  closure: {c['position_gap_m']:.2e} m, heading turns {c['heading_turns']:+.9f} ({sense})")
     for w in rep["warnings"]:
         print(f"warning: {w}")
     for k in ("track", "report", "png"):

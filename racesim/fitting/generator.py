@@ -15,6 +15,12 @@ racesim's axes) with a ``#`` comment saying they are synthetic: :func:`write` (`
 surface's centre line, plan-view widths and banking in TUM's convention, the inverse of
 :func:`racesim.fitting.survey.read_tum`). Random numbers come from
 ``numpy.random.default_rng(seed)``, so a seed reproduces a survey exactly.
+
+:func:`figure_eight` is a level figure-of-eight track (a lap crossing itself, heading winding by
+0 turns) whose plan-view survey checks the fit of a circuit over a bridge: the lemniscate of Gerono
+``x = a sin t``, ``y = b sin t cos t`` (``t`` in ``[0, 2 pi)``), which crosses itself at the origin
+at ``2 atan(b / a)`` and has its tightest radius ``b^2 / a`` at the lobes' tips ``t = pi/2, 3 pi/2``
+(``|r'| = b``, ``|x' y'' - y' x''| = a b`` there).
 """
 
 from __future__ import annotations
@@ -27,6 +33,8 @@ import numpy as np
 
 from racesim.csvio import format_csv
 from racesim.fitting.survey import BOUNDS3D_REQUIRED, CLOUD_REQUIRED, EDGES_REQUIRED
+from racesim.surfaces.ribbon import FlatRibbon
+from racesim.surfaces.road import RibbonParams
 from racesim.yamlio import atomic_write_text
 
 _TO_SURVEY = np.array([1.0, -1.0, -1.0])
@@ -141,3 +149,68 @@ def write_tum(
         "banking_rad: roll of the road frame, positive raises the LEFT edge; widths plan view (TUM)",
     ]
     return atomic_write_text(path, format_csv(TUM_COLUMNS, data, note, fmt="{:.6f}"))
+
+
+@attrs.frozen(kw_only=True)
+class EightSpec:
+    """A figure of eight (:func:`figure_eight`): lap length (m), crossing angle (deg), half-width and grid step (m)."""
+
+    length: float = 2000.0
+    crossing_deg: float = 90.0
+    half_width: float = 6.0
+    step: float = 1.0
+    #: where the lap starts, as a fraction of the lap after the crossing (0: at the crossing)
+    start: float = 0.0
+
+    @property
+    def aspect(self) -> float:
+        """``b / a`` of the lemniscate: ``tan(crossing / 2)``."""
+        return float(np.tan(np.radians(self.crossing_deg) / 2))
+
+
+def _gerono_velocity(t: np.ndarray, b: float) -> np.ndarray:
+    """``d/dt`` of the lemniscate of Gerono ``(sin t, b sin t cos t)`` (``a = 1``) at parameters ``t``: (K, 2)."""
+    return np.column_stack([np.cos(t), b * np.cos(2 * t)])
+
+
+def _unit_arc_length(t: np.ndarray, b: float) -> np.ndarray:
+    """Arc length of the ``a = 1`` lemniscate from ``t[0]`` to each ``t`` (trapezoidal rule)."""
+    speed = np.linalg.norm(_gerono_velocity(t, b), axis=1)
+    return np.r_[0.0, np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t))]
+
+
+def _eight_parameters(samples: int) -> np.ndarray:
+    return np.linspace(0.0, 2 * np.pi, samples + 1)
+
+
+def eight_scale(spec: EightSpec, samples: int = 200_000) -> float:
+    """``a`` (m) that gives the lemniscate of ``spec`` the lap length ``spec.length``."""
+    return spec.length / float(_unit_arc_length(_eight_parameters(samples), spec.aspect)[-1])
+
+
+def figure_eight(spec: EightSpec | None = None, samples: int = 200_000) -> FlatRibbon:
+    """The level figure-of-eight flat ribbon of ``spec`` (module docstring), ``turns = 0``.
+
+    The lap crosses itself at ``s = L (1 - start)`` and ``L (3/2 - start)`` (mod ``L``), m.
+    """
+    sp = spec or EightSpec()
+    t = _eight_parameters(samples)
+    s_t = eight_scale(sp, samples) * _unit_arc_length(t, sp.aspect)
+    vel = _gerono_velocity(t, sp.aspect)
+    n = round(sp.length / sp.step)
+    s = np.arange(n) * (s_t[-1] / n)
+    heading = np.unwrap(np.arctan2(vel[:, 1], vel[:, 0]))  # periodic: the lemniscate winds by 0 turns
+    theta = np.interp((s + sp.start * s_t[-1]) % s_t[-1], s_t, heading)
+    w = tuple(np.full(n, sp.half_width))
+    zero = tuple(np.zeros(n))
+    params = RibbonParams(
+        length=float(s_t[-1]),
+        s=tuple(s),
+        theta=tuple(theta),
+        mu=zero,
+        phi=zero,
+        half_width_left=w,
+        half_width_right=w,
+        turns=0.0,
+    )
+    return FlatRibbon(params)

@@ -17,11 +17,14 @@ Dynamics (eq. 5 with the MODEL_NOTES §1 tangent ``t = (c_theta c_mu, s_theta c_
     same accuracy as the periodic quintic spline the track file uses, so the exported track closes).
 Closure
     ``x_C(L) = x_C(0)`` (the Simpson step from node N-1 ends on node 0), heading ``theta(L) =
-    theta(0) + 2 pi turns``, ``mu, phi`` and all other states periodic.
+    theta(0) + 2 pi turns``, ``mu, phi`` and all other states periodic. ``turns`` is the survey's
+    own winding (:func:`racesim.fitting.projection.initial_guess`): +-1 for a simple circuit, 0 for
+    a figure of eight (a plan-view survey of a lap over a bridge).
 Cost (least squares in metres)
     Each survey point ``P`` has a fixed interval and fraction ``(k, tau)`` from
-    :func:`racesim.fitting.projection.project`; states at ``s = (k + tau) h`` come from the 4-point
-    Lagrange cubic through nodes ``k-1..k+2``; ``d = R^T (P - x_C)`` are its frame components
+    :func:`racesim.fitting.projection.project` (stations and boundaries near their own ``s``);
+    states at ``s = (k + tau) h`` come from the 4-point Lagrange cubic through nodes
+    ``k-1..k+2``; ``d = R^T (P - x_C)`` are its frame components
     ``(d_t, d_n, d_m)`` and ``m(n) = sum_j b_j (n / W)^j``:
 
     * centre station: ``w_centre |d|^2``; a boundaries' midpoint (edges3d, cloud) only
@@ -61,7 +64,7 @@ import casadi as ca
 import numpy as np
 
 from racesim.errors import ConfigError, SolveError
-from racesim.fitting.projection import Guess, lateral, project
+from racesim.fitting.projection import Guess, Hints, lateral, project, station_hints
 from racesim.fitting.survey import Survey
 
 #: Lateral scale of the camber heights b_j = a_j W^j, m (about half a NASCAR oval's width).
@@ -201,8 +204,8 @@ def _loss(name: str, r: Any, delta: float) -> Any:
 class _Assoc:
     """Interval, Lagrange weights and observations of one family of survey points, padded per interval."""
 
-    def __init__(self, points: np.ndarray, g: Guess) -> None:
-        k, tau, s = project(points, g)
+    def __init__(self, points: np.ndarray, g: Guess, hints: Hints | None = None) -> None:
+        k, tau, s = project(points, g, hints)
         self.k, self.tau, self.s = k, tau, s
         self.m = len(points)
         N = g.n
@@ -308,7 +311,8 @@ def build_nlp(sv: Survey, g: Guess, b0: np.ndarray, cloud_mask: np.ndarray | Non
     """The NLP (``nlp``, custom ``hess_lag``, bounds, ``x0``, ``Z0``, associations) of one solve."""
     N = g.n
     centre = "midpoint" if sv.centre_is_midpoint else "centre"
-    assoc = {centre: _Assoc(sv.centre, g), "left": _Assoc(sv.left, g), "right": _Assoc(sv.right, g)}
+    hints = station_hints(sv, g.n * g.h)
+    assoc = {name: _Assoc(pts, g, hints) for name, pts in ((centre, sv.centre), ("left", sv.left), ("right", sv.right))}
     if sv.cloud is not None and cloud_mask is not None and cloud_mask.any():
         assoc["cloud"] = _Assoc(sv.cloud[cloud_mask], g)
     weights = {

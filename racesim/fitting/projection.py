@@ -5,11 +5,19 @@
   ``theta = unwrap(atan2(t_y, t_x))``, ``mu = asin(-t_z)`` (z down, eq. 5), ``phi`` from the
   boundary-to-boundary vector ``v``: ``n_z = cos(mu) sin(phi)`` (eq. 3) so
   ``phi = asin(v_z / (|v| cos(mu)))``; half-widths from the boundaries' lateral offsets; the
-  winding ``turns`` from the summed heading increments.
+  winding ``turns`` from the summed heading increments (any whole number the data give: +-1, 0
+  for a figure of eight), which must equal the survey stations' (:attr:`Survey.turns`).
 * :func:`project`: each point's interval ``k`` and fraction ``tau`` (so ``s = (k + tau) h``) with
   the along-track offset zero against linearly blended tangents,
   ``tau = f_k / (f_k - f_{k+1})``, ``f_j = (P - C_j) . t_j`` (exact for a circular arc),
-  starting from the nearest node (3D k-d tree).
+  starting from the nearest node: of all nodes (3D k-d tree) for an unordered point (a cloud), or
+  for a survey station and its paired boundary points of the nodes within
+  ``PROJECTION_WINDOW_WIDTHS`` track widths along ``s`` of the station's own arc length
+  (:func:`station_hints`). Where the lap crosses itself (a bridge in a plan-view survey,
+  :mod:`racesim.fitting.crossings`) a boundary point of one pass lies nearer the other pass's
+  centre line than its own; the window (3 widths, under half the 10 widths that separate the
+  passes of a crossing) keeps every station on its own pass. Elsewhere the nearest node lies in
+  the window and the association is the k-d tree's.
 
 Symbols: ``C`` node positions (N, 3) m, ``T`` unit tangents, ``h`` step (m).
 """
@@ -23,8 +31,27 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from racesim.errors import ConfigError
+from racesim.fitting.crossings import CROSSING_MIN_WIDTHS
 from racesim.fitting.survey import Survey
 from racesim.surfaces.centreline import rotation
+
+#: Half-width of the window of nodes a survey station is projected onto, in track widths (module docstring).
+PROJECTION_WINDOW_WIDTHS = 3.0
+assert PROJECTION_WINDOW_WIDTHS < CROSSING_MIN_WIDTHS / 2
+
+
+@attrs.frozen(kw_only=True)
+class Hints:
+    """Expected ``s`` (m) of ordered points and the half-width of the window of nodes they may project onto, m."""
+
+    s: np.ndarray = attrs.field(eq=False)
+    window: float
+
+
+def station_hints(sv: Survey, length: float) -> Hints:
+    """Hints for the survey's stations (and their paired boundary points) on a line of ``length`` m."""
+    scale = length / sv.polyline_length()
+    return Hints(s=sv.station_s() * scale, window=PROJECTION_WINDOW_WIDTHS * sv.max_width())
 
 
 @attrs.frozen
@@ -86,16 +113,17 @@ def initial_guess(sv: Survey, step: float) -> Guess:
     h = length / n
     t = _tangents(p)
     theta, mu, turns = euler_from_tangents(t)
-    if turns == 0:
+    if turns != sv.turns:
         raise ConfigError(
-            "the survey's heading does not wind once around the circuit",
+            f"the centre line resampled at the step winds by {turns} turns, the survey's stations by {sv.turns}",
             file=sv.file,
-            expected="a closed circuit (heading +-2 pi)",
-            found="net heading change of 0 turns",
-            has_found=True,
+            key="--step",
+            expected=f"a step short enough to follow every corner (stations every {length0 / sv.stations:.2f} m)",
+            found=step,
         )
     g0 = Guess(h, p, theta, mu, np.zeros(n), np.ones(n), np.ones(n), turns)
-    k, tau, _ = project(sv.centre, g0)
+    hints = station_hints(sv, length)
+    k, tau, _ = project(sv.centre, g0, hints)
     sl = k + tau
     vec = sv.right - sv.left
     width = np.linalg.norm(vec, axis=1)
@@ -109,17 +137,29 @@ def initial_guess(sv: Survey, step: float) -> Guess:
 
     phi = np.arcsin(np.clip(interp(sin_phi_cm) / np.cos(mu), -0.99, 0.99))
     g1 = attrs.evolve(g0, phi=phi)
-    dl = lateral(sv.left, g1)
-    dr = lateral(sv.right, g1)
+    dl = lateral(sv.left, g1, hints)
+    dr = lateral(sv.right, g1, hints)
     return attrs.evolve(g1, wl=np.maximum(interp(-dl), 0.1), wr=np.maximum(interp(dr), 0.1))
 
 
-def project(points: np.ndarray, g: Guess) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Interval ``k`` (int), fraction ``tau`` in [0, 1] and ``s = (k + tau) h`` of each point."""
+def _nearest_in_window(points: np.ndarray, g: Guess, hints: Hints) -> np.ndarray:
+    """Index of the nearest node to each point among those within ``hints.window`` m of its ``hints.s``."""
+    m = max(1, math.ceil(hints.window / g.h))
+    k0 = np.rint(np.asarray(hints.s, float) / g.h).astype(int)
+    cand = (k0[:, None] + np.arange(-m, m + 1)[None, :]) % g.n
+    d2 = np.sum((g.p[cand] - points[:, None, :]) ** 2, axis=2)
+    return cand[np.arange(len(points)), np.argmin(d2, axis=1)]
+
+
+def project(points: np.ndarray, g: Guess, hints: Hints | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Interval ``k`` (int), fraction ``tau`` in [0, 1] and ``s = (k + tau) h`` of each point.
+
+    ``hints``: the points are ordered survey stations (module docstring); None: nearest of all nodes.
+    """
     n = g.n
     R = g.frames()
     C, T = g.p, R[:, :, 0]
-    _, near = cKDTree(C).query(points)
+    near = cKDTree(C).query(points)[1] if hints is None else _nearest_in_window(points, g, hints)
     f = np.einsum("ij,ij->i", points - C[near], T[near])
     k = np.where(f >= 0, near, (near - 1) % n)
     k1 = (k + 1) % n
@@ -131,9 +171,9 @@ def project(points: np.ndarray, g: Guess) -> tuple[np.ndarray, np.ndarray, np.nd
     return k.astype(int), tau, (k + tau) * g.h
 
 
-def lateral(points: np.ndarray, g: Guess) -> np.ndarray:
-    """Lateral offset ``n`` (m, positive right) of points from the guess centre line."""
-    k, tau, _ = project(points, g)
+def lateral(points: np.ndarray, g: Guess, hints: Hints | None = None) -> np.ndarray:
+    """Lateral offset ``n`` (m, positive right) of points from the guess centre line (``hints``: :func:`project`)."""
+    k, tau, _ = project(points, g, hints)
     k1 = (k + 1) % g.n
     R = g.frames()
     c = (1 - tau)[:, None] * g.p[k] + tau[:, None] * g.p[k1]

@@ -2,7 +2,8 @@
 
 Residuals are recomputed from the exported surface (the file a lap solver will read), not from
 the NLP, so they also check the export. Each survey point is associated with the fitted line by
-:func:`racesim.fitting.projection.project` on a fine (0.5 m) sampling of the surface; with
+:func:`racesim.fitting.projection.project` on a fine (0.5 m) sampling of the surface (a station
+and its boundary points near the station's own ``s``, so a bridge's two passes stay apart); with
 ``d = R(s)^T (P - x_C(s))`` (frame components):
 
 * ``centre``: ``|P - x_C(s)|`` for the centre stations, m (for boundary midpoints the in-plane
@@ -33,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from racesim.fitting.projection import Guess, project
+from racesim.fitting.projection import PROJECTION_WINDOW_WIDTHS, Guess, Hints, project, station_hints
 from racesim.fitting.survey import Survey
 from racesim.surfaces.local_data import LOCAL_DATA_NAMES
 from racesim.yamlio import atomic_write_text
@@ -55,8 +56,10 @@ def fine_guess(surface: Any, ds: float = 0.5) -> Guess:
     return Guess(surface.length / n, surface.position(s, 0.0), e[:, 0], e[:, 1], e[:, 2], wl, wr, 0)
 
 
-def _frame_components(surface: Any, points: np.ndarray, fg: Guess) -> tuple[np.ndarray, np.ndarray]:
-    _, _, s = project(points, fg)
+def _frame_components(
+    surface: Any, points: np.ndarray, fg: Guess, hints: Hints | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    _, _, s = project(points, fg, hints)
     R = surface.frame(s)
     d = np.einsum("nji,nj->ni", R, points - surface.position(s, 0.0))
     return s, d
@@ -76,11 +79,12 @@ def _stats(r: np.ndarray, s: np.ndarray) -> dict[str, Any]:
 def residuals(surface: Any, sv: Survey, huber_delta: float, cloud_used: np.ndarray | None = None) -> dict[str, Any]:
     """Per-channel residual arrays ``{channel: (s, r)}`` of ``sv`` against ``surface``."""
     fg = fine_guess(surface)
+    hints = station_hints(sv, surface.length)
     out: dict[str, Any] = {}
-    s, d = _frame_components(surface, sv.centre, fg)
+    s, d = _frame_components(surface, sv.centre, fg, hints)
     out["centre"] = (s, np.linalg.norm(d[:, :2] if sv.centre_is_midpoint else d, axis=1))
     for name, pts, sign in (("left_edge", sv.left, -1.0), ("right_edge", sv.right, 1.0)):
-        s, d = _frame_components(surface, pts, fg)
+        s, d = _frame_components(surface, pts, fg, hints)
         w = np.asarray(surface.half_width_left(s) if sign < 0 else surface.half_width_right(s))
         m = surface.camber_height(s, sign * w)
         out[name] = (s, np.hypot(d[:, 1] - sign * w, d[:, 2] - m))
@@ -132,7 +136,9 @@ def accuracy(fitted: Any, truth: Any, ds: float = 1.0) -> dict[str, float]:
     st = np.arange(0.0, truth.length, ds)
     fg = fine_guess(fitted)
     xt = truth.position(st, 0.0)
-    _, _, sf = project(xt, fg)
+    width = np.asarray(truth.half_width_left(st)) + np.asarray(truth.half_width_right(st))
+    hints = Hints(s=st * (fitted.length / truth.length), window=PROJECTION_WINDOW_WIDTHS * float(width.max()))
+    _, _, sf = project(xt, fg, hints)
     out: dict[str, float] = {}
     out["centre_rms_m"] = float(np.sqrt(np.mean(np.sum((fitted.position(sf, 0.0) - xt) ** 2, axis=1))))
     bank = fitted.lateral_slope_deg(sf, 0.0) - truth.lateral_slope_deg(st, 0.0)

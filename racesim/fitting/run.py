@@ -21,6 +21,11 @@ Their metre-sized maxima sit in 8-15 m hairpins and width steps of the data, whe
 and width penalties round the line: ``reg_euler`` 100 times smaller cut Spielberg's and
 Norisring's centre-line maxima from 1.7 m to 0.3-0.5 m and their edge maxima by half.
 
+Crossings: a plan-view survey of a lap that passes over itself (a bridge or tunnel,
+:mod:`racesim.fitting.crossings`) fits like any other (its heading winds by 0 turns for a figure of
+eight); each crossing is a warning and an entry of the report's ``crossings`` (``s`` of both passes
+on the fitted track, the survey's arc length scaled to the fitted length).
+
 Banking guard: every fit reports :func:`racesim.fitting.report.inward_bank` of the written track;
 an adverse one (falling toward the outside of most of the turning) is a warning naming the option
 that reads the survey's banking the other way.
@@ -139,6 +144,8 @@ def fit_survey(
         f"{g.n} steps of {g.h:.4f} m, surface {opt.surface}"
     )
     res = fit(sv, g, opt, should_stop=should_stop)
+    scale = res.length / sv.polyline_length()
+    warnings += [c.warning(scale) for c in sv.crossings]
     if res.interrupted:
         warnings.append("INCOMPLETE: the fit was interrupted; the track is the last IPOPT iterate")
     elif not res.success:
@@ -176,6 +183,7 @@ def fit_survey(
         warnings.append(adverse_banking_warning(sv, bank["inward_bank_deg"]))
     rep = _report(res, opt, surf, res_arrays, warnings, time.perf_counter() - t0, paths)
     rep["step"] = step
+    rep["crossings"] = crossings_report(sv, scale)
     rep["banking"] = bank
     rep["source"] = source
     report.plot_residuals(res_arrays, paths["png"], title=f"{track_name}: fit residuals")
@@ -201,6 +209,11 @@ def step_choice(sv: Survey, requested: float | None) -> dict[str, Any]:
         "--step to override"
     )
     return {"step_m": step, "requested": False, "station_spacing_m": spacing, "rule": rule}
+
+
+def crossings_report(sv: Survey, scale: float) -> list[dict[str, float]]:
+    """The survey's bridge crossings for the report: both passes' ``s`` on the fitted track (m) and the angle (deg)."""
+    return [{"s_a_m": c.s_a * scale, "s_b_m": c.s_b * scale, "angle_deg": c.angle_deg} for c in sv.crossings]
 
 
 def adverse_banking_warning(sv: Survey, bank_deg: float) -> str:
@@ -273,6 +286,10 @@ def _gap(mapping: dict[str, Any], dth: np.ndarray, dmu: np.ndarray) -> np.ndarra
     return c.closure_error()
 
 
+#: Relative singular-value cutoff of :func:`close_exported`'s least-norm steps.
+CLOSE_RCOND = 1e-2
+
+
 def close_exported(mapping: dict[str, Any]) -> float:
     """Close the exported centre line exactly (in place); returns the gap before, m.
 
@@ -280,7 +297,11 @@ def close_exported(mapping: dict[str, Any]) -> float:
     through the same nodes, which on a rough street circuit can differ by a centimetre per lap
     (the loader accepts 1 cm). The gap is removed by least-norm Gauss–Newton on
     ``theta += c1 sin(2 pi s/L) + c2 cos(2 pi s/L)``, ``mu += c3 sin + c4 cos`` (a smooth change of
-    the order of gap / L rad).
+    the order of gap / L rad). Each step is a truncated least-norm solve: directions along which the
+    four coefficients move the end point by less than :data:`CLOSE_RCOND` of the best one are left
+    out (a level track's z; the x of a figure of eight symmetric about its crossing, whose
+    sensitivity is round-off): closing a gap along them would bend the line by a hundred or more
+    times the gap, and that part of the gap stays for the loader's 1 cm check.
     """
     cl = mapping["centre_line"]
     s = np.asarray(cl["s"])
@@ -296,7 +317,7 @@ def close_exported(mapping: dict[str, Any]) -> float:
         if np.linalg.norm(g) < 1e-7:
             break
         J = np.column_stack([(gap(c + 1e-6 * e) - g) / 1e-6 for e in np.eye(4)])
-        c = c - np.linalg.lstsq(J, g, rcond=None)[0]
+        c = c - np.linalg.lstsq(J, g, rcond=CLOSE_RCOND)[0]
         g = gap(c)
     if before > 1e-7:
         cl["theta"] = [float(f"{v:.12g}") for v in np.asarray(cl["theta"]) + c[:2] @ basis]

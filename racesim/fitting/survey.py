@@ -47,7 +47,10 @@ required column of exactly one layout is that layout (its reader then refuses un
 Checks (each a ConfigError, or a warning kept in :attr:`Survey.warnings` for the report):
 consecutive duplicate stations (removed, warned), a last station repeating the first (removed),
 too few stations, a survey that does not close (the gap in metres), negative widths or swapped or
-crossing boundaries, self-intersecting boundaries (plan view).
+crossing boundaries, a centre line or boundary crossing itself (plan view) where it is not a bridge or
+tunnel (:mod:`racesim.fitting.crossings`: a crossing between parts of the lap more than 10 track
+widths apart at more than 30 deg is one, kept in :attr:`Survey.crossings` and warned about by the
+fit; anything else is a fold), a heading winding whose parity contradicts the crossings.
 """
 
 from __future__ import annotations
@@ -61,6 +64,7 @@ import numpy as np
 
 from racesim.csvio import MAX_BYTES, CsvTable, parse_csv
 from racesim.errors import ConfigError
+from racesim.fitting.crossings import Crossing, check_crossings, check_winding, plan_turns, station_s
 from racesim.surfaces.centreline import rotation
 from racesim.textfile import read_text_limited
 
@@ -90,7 +94,9 @@ class Survey:
     ``centre``, ``left``, ``right``: (K, 3) paired stations (m); ``cloud``: (M, 3) or None;
     ``has_heights``: the data carry elevations (else the track is fitted level);
     ``centre_is_midpoint``: the centre stations are midpoints of the boundaries (edges3d, bounds3d, cloud);
-    ``banking_sign``: how a tum ``banking_rad`` column was read (:data:`BANKING_SIGNS`), None without one.
+    ``banking_sign``: how a tum ``banking_rad`` column was read (:data:`BANKING_SIGNS`), None without one;
+    ``crossings``: where the centre line crosses a far part of the lap (bridges, tunnels;
+    :mod:`racesim.fitting.crossings`), ``s`` along the centre stations' polyline.
     """
 
     centre: np.ndarray = attrs.field(eq=False)
@@ -105,10 +111,24 @@ class Survey:
     #: position only (with camber the midpoint lies off the surface's centre line along m).
     centre_is_midpoint: bool = False
     banking_sign: str | None = None
+    crossings: tuple[Crossing, ...] = ()
 
     @property
     def stations(self) -> int:
         return len(self.centre)
+
+    @property
+    def turns(self) -> int:
+        """Net rotation of the centre line's plan heading over the lap, whole turns (0: a figure of eight)."""
+        return plan_turns(self.centre[:, :2])
+
+    def station_s(self) -> np.ndarray:
+        """Arc length of each centre station along the closed polyline from station 0, m."""
+        return station_s(self.centre)[0]
+
+    def max_width(self) -> float:
+        """Largest plan distance between paired boundary stations, m."""
+        return float(np.linalg.norm((self.left - self.right)[:, :2], axis=1).max())
 
     def polyline_length(self) -> float:
         """Length of the closed polyline through the centre stations, m."""
@@ -117,7 +137,11 @@ class Survey:
     def reversed(self) -> Survey:
         """The same survey listed in the opposite running direction (Appendix 1): left and right swap."""
         idx = np.r_[0, np.arange(self.stations - 1, 0, -1)]
-        return attrs.evolve(self, centre=self.centre[idx], left=self.right[idx], right=self.left[idx])
+        length = self.polyline_length()
+        crossings = tuple(c.reversed(length) for c in self.crossings)
+        return attrs.evolve(
+            self, centre=self.centre[idx], left=self.right[idx], right=self.left[idx], crossings=crossings
+        )
 
 
 def _text(path: str | Path) -> str:
@@ -352,15 +376,9 @@ def _check_count(c: np.ndarray, file: str | None) -> None:
 def _finish(sv: Survey) -> Survey:
     check_closure(sv)
     check_sides(sv)
-    for name, line in (("left", sv.left), ("right", sv.right)):
-        hit = self_intersection(line[:, :2])
-        if hit is not None:
-            raise ConfigError(
-                f"the {name} boundary intersects itself (plan view) between stations {hit[0]} and {hit[1]}",
-                file=sv.file,
-                expected="a simple closed boundary",
-            )
-    return sv
+    found = check_crossings(sv.centre, sv.left, sv.right, sv.file)
+    check_winding(sv.centre, found, sv.file)
+    return attrs.evolve(sv, crossings=found)
 
 
 def check_closure(sv: Survey) -> None:
@@ -400,33 +418,3 @@ def check_sides(sv: Survey) -> None:
             found=f"lateral offsets left {dl[i]:+.3f} m, right {dr[i]:+.3f} m",
             has_found=True,
         )
-
-
-def self_intersection(xy: np.ndarray, chunk: int = 256) -> tuple[int, int] | None:
-    """First pair of non-adjacent crossing segments of the closed plan polyline ``xy`` (1-based stations)."""
-    a = xy
-    b = np.roll(xy, -1, axis=0)
-    n = len(a)
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    idx = np.arange(n)
-    for i0 in range(0, n, chunk):
-        i = idx[i0 : i0 + chunk]
-        ov = (lo[i, None, 0] <= hi[None, :, 0]) & (hi[i, None, 0] >= lo[None, :, 0])
-        ov &= (lo[i, None, 1] <= hi[None, :, 1]) & (hi[i, None, 1] >= lo[None, :, 1])
-        gap = np.abs(i[:, None] - idx[None, :])
-        ov &= (gap > 1) & (gap < n - 1) & (idx[None, :] > i[:, None])
-        ii, jj = np.nonzero(ov)
-        if len(ii) == 0:
-            continue
-        p, r = a[i[ii]], b[i[ii]] - a[i[ii]]
-        q, sv = a[jj], b[jj] - a[jj]
-        den = r[:, 0] * sv[:, 1] - r[:, 1] * sv[:, 0]
-        qp = q - p
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = (qp[:, 0] * sv[:, 1] - qp[:, 1] * sv[:, 0]) / den
-            u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / den
-        hit = (np.abs(den) > 1e-12) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
-        if hit.any():
-            k = int(np.argmax(hit))
-            return int(i[ii[k]]) + 1, int(jj[k]) + 1
-    return None

@@ -40,7 +40,12 @@ class RibbonParams:
     phi: tuple[float, ...] = vector("rad", "centre-line camber angle phi(s), eq. (3)")
     half_width_left: tuple[float, ...] = vector("m", "centre line to left boundary (n = -w_l)")
     half_width_right: tuple[float, ...] = vector("m", "centre line to right boundary (n = +w_r)")
-    turns: float = quantity("", "winding of theta over the lap: -1 anticlockwise, +1 clockwise", default=-1.0)
+    turns: float = quantity(
+        "",
+        "whole turns theta winds by over the lap: -1 anticlockwise, +1 clockwise, 0 a figure of eight "
+        "(the lap crosses itself on a bridge)",
+        default=-1.0,
+    )
     origin: tuple[float, ...] = vector("m", "x_C(0), inertial x, y, z (z down)", length=3, default=(0.0, 0.0, 0.0))
     approximation: str = attrs.field(default="exact", validator=attrs.validators.in_(APPROXIMATIONS))
 
@@ -85,8 +90,48 @@ def check_grid(p: Any, file: str | None = None, key: str = "") -> None:
         if np.any(w <= 0):
             i = int(np.argmax(w <= 0))
             raise ConfigError("half-width must be positive", file=file, key=f"{pre}{k}[{i}]", found=float(w[i]))
-    if abs(p.turns - round(p.turns)) > 1e-12 or p.turns == 0:
-        raise ConfigError("not a closed circuit", file=file, key=pre + "turns", expected="+1 or -1", found=p.turns)
+    check_turns(np.asarray(p.theta, float), p.turns, file, pre + "turns")
+
+
+#: Largest heading change over the grid's closing interval (theta[-1] to theta(L)), rad: a grid
+#: step turns the heading by far less, so a larger change is a ``turns`` that is not the grid's.
+MAX_CLOSING_TURN = math.pi / 2
+
+
+def grid_turns(theta: np.ndarray) -> int:
+    """The whole turns an unwrapped heading grid ``theta`` (rad) winds by, closing with its smallest last step."""
+    last = math.remainder(float(theta[0] - theta[-1]), 2 * math.pi)
+    return round(float(theta[-1] - theta[0] + last) / (2 * math.pi))
+
+
+def check_turns(theta: np.ndarray, turns: float, file: str | None, key: str) -> None:
+    """ConfigError unless ``turns`` is a whole number and the winding of the grid ``theta`` (rad)."""
+    if not math.isfinite(turns) or abs(turns - round(turns)) > 1e-9:
+        raise ConfigError(
+            "the heading must wind by a whole number of turns over a closed lap",
+            file=file,
+            key=key,
+            expected="a whole number: -1 anticlockwise, +1 clockwise, 0 a figure of eight",
+            found=turns,
+        )
+    closing = float(theta[0] + 2 * math.pi * turns - theta[-1])
+    if abs(closing) > MAX_CLOSING_TURN:
+        raise ConfigError(
+            "the heading grid does not wind by 'turns'",
+            file=file,
+            key=key,
+            expected=f"{grid_turns(theta)} (theta[0] + 2 pi turns within {MAX_CLOSING_TURN:.2f} rad of theta[-1])",
+            found=turns,
+        )
+
+
+def winding_sense(turns: float) -> str:
+    """Words for a winding of ``turns``: anticlockwise (-1), clockwise (+1), figure of eight (0), ..."""
+    n = round(turns)
+    if n == 0:
+        return "figure of eight: the lap crosses itself"
+    sense = "anticlockwise" if n < 0 else "clockwise"
+    return sense if abs(n) == 1 else f"{sense}, {abs(n)} times round"
 
 
 class RoadSurface(Surface):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import attrs
@@ -11,6 +12,7 @@ import pytest
 
 from racesim.errors import ConfigError
 from racesim.fitting import survey
+from racesim.fitting.crossings import Crossing, check_winding
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.projection import initial_guess
 from racesim.fitting.run import check_sufficient, default_step
@@ -128,12 +130,75 @@ def test_duplicates_are_tolerated_and_reported(tmp_path):
     assert any("3 duplicate" in w for w in sv.warnings) and any("repeats the first" in w for w in sv.warnings)
 
 
-def test_self_intersecting_boundary(tmp_path):
-    # a figure-of-eight centre line: its boundaries cross themselves
-    t = 2 * np.pi * np.arange(400) / 400
-    xy = np.column_stack([200 * np.sin(t), 100 * np.sin(2 * t)])
-    with pytest.raises(ConfigError, match="intersects itself"):
-        survey.read_tum(write_tum(tmp_path / "eight.csv", xy, wr=3, wl=3))
+def gerono(b: float, a: float = 200.0, n: int = 400) -> np.ndarray:
+    """Stations of the lemniscate of Gerono ``(a sin t, b sin t cos t)``: crosses itself at 2 atan(b/a)."""
+    t = 2 * np.pi * np.arange(n) / n
+    return np.column_stack([a * np.sin(t), b * np.sin(t) * np.cos(t)])
+
+
+def test_figure_of_eight_is_a_crossing_kept_for_the_fit(tmp_path):
+    # crossing at the origin (station 1 and 201) at 2 atan(1) = 90 deg, half a lap apart
+    sv = survey.read_tum(write_tum(tmp_path / "eight.csv", gerono(200.0), wr=3, wl=3))
+    (c,) = sv.crossings
+    length = sv.polyline_length()
+    assert (c.s_a, c.s_b) == pytest.approx((0.0, length / 2), abs=1e-6)  # symmetric about the origin
+    assert c.angle_deg == pytest.approx(90.0, abs=0.1)
+    assert sv.turns == 0 and sv.reversed().turns == 0
+    (r,) = sv.reversed().crossings
+    assert (r.s_a, r.s_b) == pytest.approx((length / 2, length), abs=1e-6)  # s' = L - s
+    assert (
+        "crosses itself at s = 0 m and s = 1219 m, at 90 deg (a bridge or tunnel in a plan-view survey)"
+        in c.warning(2.0)
+    )  # s scaled to a fitted length (here twice the survey's 1219.4 m)
+
+
+def test_shallow_crossing_far_along_the_lap_is_refused(tmp_path):
+    # 2 atan(30/200) = 17 deg: two passes sharing road over W / sin(17 deg) = 20 m, not a bridge
+    with pytest.raises(
+        ConfigError, match=r"the centre line intersects itself \(plan view\) between stations 1 and 201"
+    ) as exc:
+        survey.read_tum(write_tum(tmp_path / "shallow.csv", gerono(30.0), wr=3, wl=3))
+    assert "at 17 deg (a fold or bad data)" in str(exc.value)
+
+
+def rounded_square(side: float, radius: float, step: float) -> np.ndarray:
+    """Stations every ``step`` (m) of an anticlockwise square with corners of ``radius`` (z-up survey frame)."""
+    straight = side - 2 * radius
+    start, pieces = np.array([radius, 0.0]), []
+    for k in range(4):
+        heading = k * np.pi / 2
+        d = np.array([np.cos(heading), np.sin(heading)])
+        centre = start + straight * d + radius * np.array([-d[1], d[0]])
+        a = heading - np.pi / 2 + np.arange(0.0, np.pi / 2, step / radius)
+        pieces += [
+            start + np.arange(0.0, straight, step)[:, None] * d,
+            centre + radius * np.column_stack([np.cos(a), np.sin(a)]),
+        ]
+        start = centre + radius * np.array([np.cos(heading), np.sin(heading)])
+    return np.vstack(pieces)
+
+
+def test_fold_at_a_tight_corner_is_refused_naming_the_stations(tmp_path):
+    """A 4 m corner with a 10 m inner half-width: the inner edge folds, its offsets crossing at 90 deg
+    2 (w - R) + R pi / 2 = 18.3 m apart along the lap (crossings' module docstring), far below 10 widths."""
+    w, r = 10.0, 4.0
+    xy = rounded_square(200.0, r, 1.0)
+    with pytest.raises(ConfigError, match=r"the left boundary intersects itself \(plan view\) between stations") as exc:
+        survey.read_tum(write_tum(tmp_path / "fold.csv", xy, wr=5.0, wl=w))
+    m = re.search(
+        r"between stations (\d+) and (\d+).*'([\d.]+) m apart along the lap at (\d+) deg \(a fold", str(exc.value)
+    )
+    i, j, sep, angle = int(m[1]), int(m[2]), float(m[3]), float(m[4])
+    assert sep == pytest.approx(2 * (w - r) + r * math.pi / 2, abs=1.0)  # one station spacing
+    assert angle == pytest.approx(90.0, abs=5.0)
+    assert min(j - i, len(xy) - (j - i)) < 25  # the stations of one corner (here the one across the start)
+
+
+def test_winding_parity_must_match_the_crossings():
+    c = np.column_stack([circle(), np.zeros(200)])
+    assert check_winding(c, ()) == 1  # anticlockwise in the axes given
+    with pytest.raises(ConfigError, match="winds by 1 turns but it crosses itself 1 times"):
+        check_winding(c, (Crossing(0.0, 300.0, 90.0),))
 
 
 def test_swapped_and_crossing_edges(tmp_path):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 
 import numpy as np
 import pytest
@@ -95,6 +96,30 @@ def test_loader_errors(raw, edit, key):
         Track(data, "darlington.yaml")
     assert exc.value.file == "darlington.yaml"
     assert exc.value.key == key
+
+
+@pytest.mark.parametrize(
+    "turns,match",
+    [
+        (-0.5, "a whole number of turns over a closed lap; expected a whole number: -1 anticlockwise, +1 clockwise"),
+        (1.0, "the heading grid does not wind by 'turns'; expected -1 "),
+        (0.0, "the heading grid does not wind by 'turns'; expected -1 "),
+    ],
+)
+def test_turns_must_be_whole_and_the_grids(raw, turns, match):
+    """Darlington's theta grid winds by -1 turn: any other declared winding is refused, naming the key."""
+    data = copy.deepcopy(raw)
+    data["centre_line"]["turns"] = turns
+    with pytest.raises(ConfigError, match=re.escape(match)) as exc:
+        Track(data, "darlington.yaml")
+    assert exc.value.key == "centre_line.turns"
+
+
+def test_turns_default_to_the_grids_winding(raw):
+    data = copy.deepcopy(raw)
+    del data["centre_line"]["turns"]
+    surf = Track(data, "darlington.yaml").surface("flat")
+    assert surf.params.turns == -1.0 and heading_turns(surf) == pytest.approx(-1.0, abs=1e-12)
 
 
 def test_curvature_form_round_trip(darlington, raw):
