@@ -103,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
                 "wall_s": res.wall_s,
                 "converged": res.converged,
                 "stations": len(res.s),
+                "failed_stations_s": [float(x) for x in res.failed_s],
                 "min_speed_mps": float(res.speed.min()),
                 "max_speed_mps": float(res.speed.max()),
             }
@@ -112,5 +113,9 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"lap time {res.lap_time_s:.3f} s (speed {res.speed.min():.1f}-{res.speed.max():.1f} m/s), wall {res.wall_s:.1f} s"
     )
+    if res.failed_s:
+        from racesim.lap.solve import describe_failed_stations
+
+        print(describe_failed_stations(res))
     print(f"wrote {out}/summary.json, speed_profile.csv, speed_profile.png")
     return 0 if res.converged else 3

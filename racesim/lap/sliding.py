@@ -7,8 +7,8 @@ steering saws from side to side and the front tyres run at two to nine times the
 module finds such stretches, for any tyre component, at the collocation points of a solution.
 
 Symbols: ``alpha`` slip angle (rad), ``alpha*`` the slip angle of the tyre's largest pure-slip lateral
-force at the point's load and on the same side (found on a 0.002 rad grid up to 0.6 rad, at 33 loads
-spanning the solution's and interpolated between them), ``s`` (m).
+force at the point's load and on the same side (:func:`racesim.tyres.peaks.peak_slip_angles`: a
+0.002 rad grid up to 0.6 rad, at 33 loads spanning the solution's and interpolated between them), ``s`` (m).
 """
 
 from __future__ import annotations
@@ -16,13 +16,10 @@ from __future__ import annotations
 from typing import Any
 
 import attrs
-import casadi as ca
 import numpy as np
 
 from racesim.chassis import CORNERS
-
-#: slip-angle grid (rad) on which the pure-slip lateral-force peak is looked for
-ALPHA_GRID = np.arange(0.002, 0.6 + 1e-9, 0.002)
+from racesim.tyres.peaks import peak_slip_angles
 
 
 @attrs.frozen
@@ -36,24 +33,6 @@ class SlideSpan:
 
     def describe(self) -> str:
         return f"{self.corner} at s = {self.s_start:.0f}-{self.s_end:.0f} m (up to {self.worst_ratio:.1f}x)"
-
-
-def peak_slip_angles(tyre: Any, fz: np.ndarray, load_points: int = 33) -> tuple[np.ndarray, np.ndarray]:
-    """``alpha*`` (rad) for positive and for negative slip angles at each signed load ``fz`` (N).
-
-    The peak is found at ``load_points`` loads spanning those of ``fz`` and interpolated between them.
-    """
-    fz = np.asarray(fz, dtype=float).reshape(-1)
-    loads = np.linspace(fz.min(), fz.max(), load_points) if fz.size else fz
-    a, f = ca.SX.sym("alpha"), ca.SX.sym("fz")
-    fy = ca.Function("fy", [a, f], [tyre.forces(0.0, a, f).fy])
-    n, m = ALPHA_GRID.size, loads.size
-    peaks = []
-    for sign in (1.0, -1.0):
-        force = np.asarray(fy.map(n * m)(np.repeat(sign * ALPHA_GRID, m), np.tile(loads, n)))
-        peak = ALPHA_GRID[np.argmax(np.abs(force).reshape(n, m), axis=0)]
-        peaks.append(np.interp(fz, loads, peak))
-    return peaks[0], peaks[1]
 
 
 def sliding_spans(model: Any, sol: Any, limit: float) -> list[SlideSpan]:

@@ -17,16 +17,38 @@ over all stations at once (a block-separable NLP):
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from racesim.chassis import CORNERS
+from racesim.tyres.peaks import peak_slip_angles, peak_slip_ratios
 
 _FREE = ["v", "chi", "omega_z", "delta", *[f"kappa_{c}" for c in CORNERS]]
 _ROWS = ["u", "v", "n", "chi", "omega_z", "vertical", "roll", "pitch", "fourth"]
+#: a station whose apex speed is below this fraction of both neighbours' is solved again from theirs
+DIP_RATIO = 0.85
+#: steer window (rad) about the kinematic steer ``(a + b) Omega_z`` in every steady-state solve: the
+#: station NLPs have spurious optima with the front tyres far past their peak (the steer at its
+#: 0.5 rad bound in a 15 m/s hairpin); a real steady state steers within a few peak slip angles of it
+STEER_WINDOW = 0.2
+#: every steady state keeps each tyre within this multiple of its peak slip angle and slip ratio (the
+#: same multiple the lap solve's slide check warns at, racesim.lap.sliding): beyond it the station NLPs
+#: find sliding states (rear slip ratio -0.3, six times its peak, as the "largest deceleration")
+SLIP_LIMIT = 2.0
 _PATH = ["power", "differential", "brake_balance", "front_right_brake_only", "front_left_brake_only"]
+
+
+def _periodic_rate(values: np.ndarray, s: np.ndarray, length: float) -> np.ndarray:
+    """d(values)/ds at the stations ``s`` of a closed lap of ``length`` m (periodic central differences)."""
+    if values.size < 3 or not np.any(values):
+        return np.zeros(values.size)
+    ds = np.roll(s, -1) - np.roll(s, 1)
+    ds[0] += length
+    ds[-1] += length
+    return (np.roll(values, -1) - np.roll(values, 1)) / ds
 
 
 class SteadyStates:
@@ -38,11 +60,17 @@ class SteadyStates:
         self.N = len(self.s)
         n = np.zeros(self.N) if n is None else np.asarray(n, dtype=float)
         self.n = n
-        L = model.surface.length
-        ds = np.gradient(np.unwrap(self.s, period=L)) if self.N > 2 else np.ones(self.N)
-        self.dn_ds = np.gradient(n) / ds if self.N > 2 else np.zeros(self.N)
         self.q = model.local_data(self.s)
-        self.ipopt = {"print_level": 0, "tol": 1e-8, "max_iter": 300, "sb": "yes", **(ipopt or {})}
+        L = model.surface.length
+        omega_z = self.q[list(model.local_names).index("Omega_z")]
+        #: slope of the line n' and the rate chi' of its heading relative to the centre line (flat-ribbon
+        #: kinematics, chi = atan(n' / (1 - n Omega_z))), per metre, by periodic central differences
+        self.dn_ds = _periodic_rate(n, self.s, L)
+        self.dchi_ds = _periodic_rate(np.arctan2(self.dn_ds, 1.0 - n * omega_z), self.s, L)
+        # the adaptive barrier: 13 IPOPT iterations a station solve against 20 (monotone), the same answers
+        self.ipopt = {"print_level": 0, "tol": 1e-8, "max_iter": 300, "sb": "yes", "mu_strategy": "adaptive",
+                      **(ipopt or {})}  # fmt: skip
+        self._slip_limits: dict[str, dict[str, Any]] | None = None
         self._build()
         self._solvers: dict[str, Any] = {}
 
@@ -55,6 +83,7 @@ class SteadyStates:
         ax = ca.SX.sym("ax")
         n = ca.SX.sym("n")
         dn = ca.SX.sym("dn")
+        dchi = ca.SX.sym("dchi")
         q = ca.SX.sym("q", self.q.shape[0])
         p = ca.SX.sym("p", len(m.parameters))
         x = [0] * nx
@@ -66,10 +95,12 @@ class SteadyStates:
         X = ca.vertcat(*x)
         Z = w[len(_FREE) :]
         U = ca.DM.zeros(len(ct))
-        s_dot = m.outputs_q_fn(X, Z, U, q, p)[m.output_names.index("s_dot")]
+        out = m.outputs_q_fn(X, Z, U, q, p)
+        s_dot = out[m.output_names.index("s_dot")]
         XP = [0] * nx
         XP[idx["u"]] = ax / s_dot
         XP[idx["n"]] = dn
+        XP[idx["chi"]] = dchi
         XP[idx["t"]] = 1 / s_dot
         r = m.dae_fn(X, ca.vertcat(*XP), Z, U, q, p)
         rows = [m.residual_names.index(k) for k in _ROWS]
@@ -77,10 +108,12 @@ class SteadyStates:
         res = ca.vertcat(*[r[i] / scale[j] for j, i in enumerate(rows)])
         g_all = m.path_fn(X, Z, U, q, p)
         prow = [m.path_names.index(k) for k in _PATH]
-        g = ca.vertcat(*[g_all[i] / m.path_nominal[i] for i in prow])
-        self.g_lower = np.array([m.path_lower[i] / m.path_nominal[i] for i in prow])
-        self.g_upper = np.array([m.path_upper[i] / m.path_nominal[i] for i in prow])
-        self.station = ca.Function("station", [w, uu, ax, n, dn, q, p], [res, g, s_dot])
+        alpha_limit = self.slip_limits()["alpha"]
+        alpha = [out[m.output_names.index(f"alpha_{c}")] / alpha_limit[c] for c in CORNERS]
+        g = ca.vertcat(*[g_all[i] / m.path_nominal[i] for i in prow], *alpha)
+        self.g_lower = np.array([m.path_lower[i] / m.path_nominal[i] for i in prow] + [-1.0] * 4)
+        self.g_upper = np.array([m.path_upper[i] / m.path_nominal[i] for i in prow] + [1.0] * 4)
+        self.station = ca.Function("station", [w, uu, ax, n, dn, dchi, q, p], [res, g, s_dot])
         self.n_res = res.shape[0]
         self.n_g = g.shape[0]
         nom = np.array([st[name].nominal for name in _FREE] + [v.nominal for v in al])
@@ -103,8 +136,38 @@ class SteadyStates:
         # kinematic steady cornering: yaw rate following the centre-line curvature, Ackermann steer
         omega_z = self.q[list(self.model.local_names).index("Omega_z"), i]
         w[_FREE.index("omega_z")] = speed * omega_z
-        w[_FREE.index("delta")] = (ch.a + ch.b) * omega_z
+        w[_FREE.index("delta")] = self.kinematic_steer(i)
         return w
+
+    def slip_limits(self) -> dict[str, dict[str, Any]]:
+        """``SLIP_LIMIT`` times each tyre's peak slip angle (rad) and its braking and driving peak slip ratios,
+        at the corner's static load (:mod:`racesim.tyres.peaks`; the larger of the two sides for the angle)."""
+        if self._slip_limits is None:
+            ch = self.model.car.chassis
+            alpha, kappa = {}, {}
+            for c, mass in zip(CORNERS, ch.corner_masses):
+                tyre, fz = self.model.car.tyres[c], np.array([-mass * ch.g])
+                alpha[c] = SLIP_LIMIT * float(max(*(a[0] for a in peak_slip_angles(tyre, fz, load_points=1))))
+                driving, braking = (SLIP_LIMIT * float(k[0]) for k in peak_slip_ratios(tyre, fz, load_points=1))
+                kappa[c] = (braking, driving)
+            self._slip_limits = {"alpha": alpha, "kappa": kappa}
+        return self._slip_limits
+
+    def kinematic_steer(self, i: int) -> float:
+        """Ackermann steer (rad) of station ``i``: wheelbase times the centre line's curvature."""
+        ch = self.model.car.chassis
+        return float((ch.a + ch.b) * self.q[list(self.model.local_names).index("Omega_z"), i])
+
+    def _steer_bounds(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the unknowns at station ``i``: the variables' own, the steer within ``STEER_WINDOW``."""
+        lo, hi = self.w_lower.copy(), self.w_upper.copy()
+        for c, (braking, driving) in self.slip_limits()["kappa"].items():
+            j = _FREE.index(f"kappa_{c}")
+            lo[j], hi[j] = max(lo[j], -braking), min(hi[j], driving)
+        k = _FREE.index("delta")
+        kin = self.kinematic_steer(i)
+        lo[k], hi[k] = max(lo[k], kin - STEER_WINDOW), min(hi[k], kin + STEER_WINDOW)
+        return lo, hi
 
     def _solver(self, free_speed: bool) -> Any:
         key = "apex" if free_speed else "accel"
@@ -114,14 +177,14 @@ class SteadyStates:
         w = wn * self.w_nominal
         y = ca.SX.sym("y")  # the speed (apex) or the acceleration (accel), scaled
         par = ca.SX.sym("par", 5 + self.q.shape[0] + len(self.model.parameters))
-        sign, other, n, dn = par[0], par[1], par[2], par[3]
+        sign, other, n, dn, dchi = par[0], par[1], par[2], par[3], par[4]
         q = par[5 : 5 + self.q.shape[0]]
         p = par[5 + self.q.shape[0] :]
         if free_speed:
             uu, ax = y * 50.0, 0.0 * other
         else:
             uu, ax = other, y * 10.0
-        res, g, _ = self.station(w, uu, ax, n, dn, q, p)
+        res, g, _ = self.station(w, uu, ax, n, dn, dchi, q, p)
         nlp = {"x": ca.vertcat(wn, y), "p": par, "f": -sign * y, "g": ca.vertcat(res, g)}
         opts = {"ipopt": self.ipopt, "print_time": False, "error_on_fail": False}
         solver = ca.nlpsol(f"steady_{key}", "ipopt", nlp, opts)
@@ -148,13 +211,20 @@ class SteadyStates:
             guess = self._guess_station(i, 60.0 if free_speed else float(speed), braking=not maximise)
         par = np.concatenate(
             [
-                [1.0 if maximise else -1.0, 0.0 if free_speed else float(speed), self.n[i], self.dn_ds[i], 0.0],
+                [
+                    1.0 if maximise else -1.0,
+                    0.0 if free_speed else float(speed),
+                    self.n[i],
+                    self.dn_ds[i],
+                    self.dchi_ds[i],
+                ],
                 self.q[:, i],
                 self.model.parameters,
             ]
         )
-        lbx = np.concatenate([self.w_lower / self.w_nominal, [5.0 / 50.0 if free_speed else -6.0]])
-        ubx = np.concatenate([self.w_upper / self.w_nominal, [110.0 / 50.0 if free_speed else 6.0]])
+        lo, hi = self._steer_bounds(i)
+        lbx = np.concatenate([lo / self.w_nominal, [5.0 / 50.0 if free_speed else -6.0]])
+        ubx = np.concatenate([hi / self.w_nominal, [110.0 / 50.0 if free_speed else 6.0]])
         scale = 50.0 if free_speed else 10.0
         y0 = (60.0 if free_speed else 0.0) / scale if y0 is None else y0 / scale
         lbg = np.concatenate([np.zeros(self.n_res), self.g_lower])
@@ -164,18 +234,28 @@ class SteadyStates:
         ok = bool(solver.stats()["success"])
         return {"w": x[: self.nw] * self.w_nominal, "y": float(x[-1]) * scale, "success": ok}
 
-    def apex_speed(self) -> dict[str, Any]:
-        """Largest steady speed at every station (m/s), continuing along s from station to station."""
-        W = np.zeros((self.nw, self.N))
-        speed = np.zeros(self.N)
-        ok = np.zeros(self.N, dtype=bool)
+    def apex_sweep(self, stations: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """States, apex speeds (m/s) and success flags at ``stations`` (indices, in order along s), each
+        solve starting from the station before's state (from the kinematic guess after a failure)."""
+        W = np.zeros((self.nw, len(stations)))
+        speed = np.zeros(len(stations))
+        ok = np.zeros(len(stations), dtype=bool)
         prev = None
-        for i in range(self.N):
-            r = self.solve_station(i, guess=prev)
+        for k, i in enumerate(stations):
+            r = self.solve_station(int(i), guess=prev)
             if not r["success"]:
-                r = self.solve_station(i)  # retry from the kinematic guess
-            W[:, i], speed[i], ok[i] = r["w"], r["y"], r["success"]
+                r = self.solve_station(int(i))  # retry from the kinematic guess
+            W[:, k], speed[k], ok[k] = r["w"], r["y"], r["success"]
             prev = r["w"] if r["success"] else None
+        return W, speed, ok
+
+    def apex_speed(self, sweep: Callable[[np.ndarray], tuple] | None = None) -> dict[str, Any]:
+        """Largest steady speed at every station (m/s), continuing along s from station to station.
+
+        ``sweep`` replaces :meth:`apex_sweep` over all stations (e.g. one that splits them between two
+        processes); failed stations and dips are then solved again here from their neighbours.
+        """
+        W, speed, ok = (sweep or self.apex_sweep)(np.arange(self.N))
         # second chance for a failed station: start from a finished neighbour's state and speed
         for i in np.where(~ok)[0]:
             for j in ((i - 1) % self.N, (i + 1) % self.N):
@@ -184,11 +264,27 @@ class SteadyStates:
                     if r["success"]:
                         W[:, i], speed[i], ok[i] = r["w"], r["y"], True
                         break
+        self._raise_dips(W, speed, ok)
         # a station that still fails takes its neighbours' apex speed (flagged in station_success)
         if (~ok).any() and ok.any():
             idx = np.arange(self.N)
             speed[~ok] = np.interp(idx[~ok], idx[ok], speed[ok], period=self.N)
         return {"w": W, "speed": speed, "success": bool(ok.all()), "station_success": ok}
+
+    def _raise_dips(self, W: np.ndarray, speed: np.ndarray, ok: np.ndarray) -> None:
+        """Solve again, from each neighbour's state and speed, every station whose apex speed lies below
+        ``DIP_RATIO`` times both neighbours' (a local optimum of the station NLP is a slower steady
+        state); the fastest answer is kept (a true dip, a kink in the line, stays as it was)."""
+        if self.N < 3:
+            return
+        for i in range(self.N):
+            nb = ((i - 1) % self.N, (i + 1) % self.N)
+            if not all(ok[j] for j in nb) or speed[i] >= DIP_RATIO * min(speed[j] for j in nb):
+                continue
+            for j in nb:
+                r = self.solve_station(i, guess=W[:, j], y0=speed[j])
+                if r["success"] and (not ok[i] or r["y"] > speed[i]):
+                    W[:, i], speed[i], ok[i] = r["w"], r["y"], True
 
     def unpack(self, w: np.ndarray) -> dict[str, np.ndarray]:
         names = _FREE + [v.name for v in self.model.algebraics]

@@ -20,12 +20,17 @@ import os
 import sys
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import attrs
 import numpy as np
 
 from racesim.qss.envelope import SteadyStates
+
+#: acceleration (m/s^2) by which a station's extreme acceleration may have the wrong sign below its
+#: apex speed and still count as plausible (solver tolerance)
+PLAUSIBLE_TOL = 1e-3
 
 
 @attrs.frozen
@@ -41,35 +46,55 @@ class QSSResult:
     wall_s: float
     converged: bool
     failed_stations: int = 0
+    #: s (m) of the stations where no plausible steady state was found (their states are interpolated
+    #: from the neighbouring stations, their speed held from the station before)
+    failed_s: tuple[float, ...] = ()
 
 
 class _Envelope:
-    """``a_max(i, u)`` / ``a_min(i, u)`` by steady-state solves (kinematic guess, then the apex state)."""
+    """``a_max(i, u)`` / ``a_min(i, u)`` by steady-state solves, each accepted only if it is plausible.
+
+    Starts, in turn: the last accepted state of this pass (the neighbour station), the kinematic
+    guess, the apex state scaled to the speed. Plausible: IPOPT succeeded and, below the apex
+    speed (where the steady state ``a_x = 0`` exists), the largest acceleration is not negative
+    and the most negative one not positive. A solve that is not plausible is a local optimum of
+    the station NLP (seen on road courses: "a_max" = -10 m/s^2 at 15 m/s in a hairpin whose apex
+    speed is 17 m/s, which dropped the profile to 4 m/s). A station with no plausible answer holds
+    the speed and is listed in ``failed`` (its state is interpolated from its neighbours later).
+    """
 
     def __init__(self, ss: SteadyStates, apex: dict[str, Any]) -> None:
         self.ss = ss
         self.apex_w = apex["w"]
         self.u_max = apex["speed"]
-        self.failures = 0
+        #: stations (index) whose envelope solve found no plausible answer
+        self.failed: set[int] = set()
         self.previous: dict[bool, np.ndarray] = {}
 
-    def __call__(self, i: int, u: float, maximise: bool) -> tuple[float, np.ndarray]:
-        r = self.ss.solve_station(i, speed=u, maximise=maximise)  # from the kinematic guess
-        if not r["success"] and maximise in self.previous:  # from the last station of this pass
-            r = self.ss.solve_station(i, speed=u, maximise=maximise, guess=self.previous[maximise])
+    def _starts(self, i: int, u: float, maximise: bool) -> list[np.ndarray | None]:
+        scaled = self.apex_w[:, i].copy()
+        scaled[0] *= u / self.u_max[i]
+        starts = [self.previous[maximise]] if maximise in self.previous else []
+        return [*starts, None, scaled]
+
+    def _plausible(self, i: int, u: float, r: dict[str, Any], maximise: bool) -> bool:
         if not r["success"]:
-            guess = self.apex_w[:, i].copy()
-            guess[0] *= u / self.u_max[i]
+            return False
+        below_apex = u < self.u_max[i] * (1.0 - 1e-6)
+        return not below_apex or (r["y"] >= -PLAUSIBLE_TOL if maximise else r["y"] <= PLAUSIBLE_TOL)
+
+    def __call__(self, i: int, u: float, maximise: bool) -> tuple[float, np.ndarray]:
+        for guess in self._starts(i, u, maximise):
             r = self.ss.solve_station(i, speed=u, maximise=maximise, guess=guess)
-        if not r["success"] and maximise and u >= self.u_max[i] * (1.0 - 1e-9):
+            if self._plausible(i, u, r, maximise):
+                self.previous[maximise] = r["w"]
+                return (r["y"], r["w"])
+        if maximise and u >= self.u_max[i] * (1.0 - 1e-9):
             # the largest acceleration at the apex speed is the apex state's zero (the apex is the
             # fastest steady state); IPOPT can fail on this degenerate NLP, but its answer is known
             return (0.0, self.apex_w[:, i])
-        if not r["success"]:
-            self.failures += 1
-            return (0.0, self.apex_w[:, i])  # hold the speed: never a wild step from a failed solve
-        self.previous[maximise] = r["w"]
-        return (r["y"], r["w"])
+        self.failed.add(i)
+        return (0.0, self.apex_w[:, i])  # hold the speed: never a wild step from a failed solve
 
 
 def _pass(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, forward: bool) -> tuple[np.ndarray, np.ndarray, list]:
@@ -112,27 +137,30 @@ def fork_context() -> Any:
     return multiprocessing.get_context("fork")
 
 
-def _backward_to_pipe(sender: Any, ds: np.ndarray, u_max: np.ndarray, env: _Envelope) -> None:
-    failures = env.failures
+def _send_result(sender: Any, job: Callable[[], Any]) -> None:
     try:
-        sender.send((_pass(ds, u_max, env, forward=False), env.failures - failures))
-    except BaseException:  # the parent runs the pass itself
+        sender.send(job())
+    except BaseException:  # the parent does the job itself
         sender.send(None)
     finally:
         sender.close()
 
 
-def _both_passes(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, parallel: bool) -> tuple:
-    """The forward and the backward pass; the backward one in a forked process when possible."""
+def beside(here: Callable[[], Any], there: Callable[[], Any], parallel: bool) -> tuple[Any, Any]:
+    """``(here(), there())``, with ``there`` in a forked second process when possible (:func:`fork_context`).
+
+    ``there``'s result comes back through a pipe (it must pickle); if the child fails or dies without an
+    answer, ``there`` runs here after ``here``. Either way the results are the same.
+    """
     ctx = fork_context() if parallel else None
     if ctx is None:
-        return _pass(ds, u_max, env, forward=True), _pass(ds, u_max, env, forward=False)
+        return here(), there()
     receiver, sender = ctx.Pipe(duplex=False)
-    child = ctx.Process(target=_backward_to_pipe, args=(sender, ds, u_max, env), daemon=True)
+    child = ctx.Process(target=_send_result, args=(sender, there), daemon=True)
     child.start()
     sender.close()
     try:
-        forward = _pass(ds, u_max, env, forward=True)
+        mine = here()
         try:
             message = receiver.recv()
         except EOFError:  # the child died without an answer
@@ -140,26 +168,45 @@ def _both_passes(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, parallel: bo
     finally:
         receiver.close()
         child.join()
-    if message is None:
-        return forward, _pass(ds, u_max, env, forward=False)
-    backward, failures = message
-    env.failures += failures
-    return forward, backward
+    return mine, (there() if message is None else message)
+
+
+def _split_sweep(ss: SteadyStates, stations: np.ndarray, parallel: bool) -> tuple:
+    """:meth:`SteadyStates.apex_sweep` over ``stations``, the second half in a second process when possible."""
+    half = len(stations) // 2
+    first, second = beside(lambda: ss.apex_sweep(stations[:half]), lambda: ss.apex_sweep(stations[half:]), parallel)
+    return tuple(np.concatenate([a, b], axis=-1) for a, b in zip(first, second))
+
+
+def _both_passes(ds: np.ndarray, u_max: np.ndarray, env: _Envelope, parallel: bool) -> tuple:
+    """The forward and the backward pass; the backward one in a second process when possible."""
+
+    def backward() -> tuple:  # in a child, ``env.failed`` is the child's copy: it comes back with the pass
+        return _pass(ds, u_max, env, forward=False), env.failed
+
+    forward, (result, failed) = beside(lambda: _pass(ds, u_max, env, forward=True), backward, parallel)
+    env.failed |= failed
+    return forward, result
+
+
+def stations(length: float, step: float) -> np.ndarray:
+    """The equally spaced stations (m) of a closed lap of ``length`` m about ``step`` m apart (at least 8)."""
+    return np.linspace(0.0, length, max(round(length / step), 8), endpoint=False)
 
 
 def solve_qss(model: Any, *, step: float = 10.0, n_line: Any = None, parallel: bool = True) -> QSSResult:
     """The quasi-steady lap of ``model`` along a line (default the centre line), every ``step`` metres.
 
-    ``parallel`` lets the backward pass run in a second process (:func:`fork_context`); the
+    ``parallel`` lets half the apex sweep and the backward pass run in a second process (:func:`beside`); the
     result is the same either way.
     """
     t0 = time.perf_counter()
     L = float(model.surface.length)
-    N = max(round(L / step), 8)
-    s = np.linspace(0.0, L, N, endpoint=False)
+    s = stations(L, step)
+    N = s.size
     n = np.zeros(N) if n_line is None else np.asarray(n_line(s) if callable(n_line) else n_line, dtype=float)
     ss = SteadyStates(model, s, n)
-    apex = ss.apex_speed()
+    apex = ss.apex_speed(lambda idx: _split_sweep(ss, idx, parallel))
     u_max = apex["speed"]
     env = _Envelope(ss, apex)
     ds = np.diff(np.append(s, L))
@@ -170,10 +217,12 @@ def solve_qss(model: Any, *, step: float = 10.0, n_line: Any = None, parallel: b
     for i in range(N):
         src = w_fwd[i] if u_fwd[i] <= u_bwd[i] else w_bwd[i]
         W[:, i] = src if src is not None else apex["w"][:, i]
+    failed = sorted(set(np.flatnonzero(~apex["station_success"]).tolist()) | env.failed)
+    _interpolate_failed(W, failed)
     states = ss.unpack(W)
     s_dot = np.array(
         [
-            float(ss.station(W[:, i], speed[i], 0.0, n[i], ss.dn_ds[i], ss.q[:, i], model.parameters)[2])
+            float(ss.station(W[:, i], speed[i], 0.0, n[i], ss.dn_ds[i], ss.dchi_ds[i], ss.q[:, i], model.parameters)[2])
             for i in range(N)
         ]
     )
@@ -181,7 +230,6 @@ def solve_qss(model: Any, *, step: float = 10.0, n_line: Any = None, parallel: b
     t = np.concatenate([[0.0], np.cumsum(dt)[:-1]])
     states["u"] = speed
     states["n"] = n
-    failed = int((~apex["station_success"]).sum()) + env.failures
     return QSSResult(
         s=s,
         n=n,
@@ -192,6 +240,18 @@ def solve_qss(model: Any, *, step: float = 10.0, n_line: Any = None, parallel: b
         lap_time_s=float(np.sum(dt)),
         states=states,
         wall_s=time.perf_counter() - t0,
-        converged=failed == 0,
-        failed_stations=failed,
+        converged=not failed,
+        failed_stations=len(failed),
+        failed_s=tuple(float(s[i]) for i in failed),
     )
+
+
+def _interpolate_failed(W: np.ndarray, failed: list[int]) -> None:
+    """Replace (in place) the steady states of the ``failed`` stations by a periodic interpolation in the
+    station index from the others (no interpolation when every station failed)."""
+    N = W.shape[1]
+    good = np.setdiff1d(np.arange(N), failed)
+    if not failed or good.size == 0:
+        return
+    for row in W:
+        row[failed] = np.interp(failed, good, row[good], period=N)

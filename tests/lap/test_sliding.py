@@ -10,6 +10,7 @@ import pytest
 from racesim.chassis import CORNERS
 from racesim.lap import sliding
 from racesim.scenario import load_scenario
+from racesim.tyres.peaks import peak_slip_angles
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "darlington.yaml"
@@ -26,7 +27,7 @@ def test_peak_slip_angle_is_the_table_a3_alpha_max_linear_in_load(car, corner):
     p = car.tyres[corner].params
     fz = np.array([p.fz1, 0.5 * (p.fz1 + p.fz2), p.fz2, 1.3 * p.fz2])
     expected = p.alpha1 + (fz - p.fz1) * (p.alpha2 - p.alpha1) / (p.fz2 - p.fz1)
-    positive, negative = sliding.peak_slip_angles(car.tyres[corner], fz)
+    positive, negative = peak_slip_angles(car.tyres[corner], fz)
     # the grid step is 0.002 rad; the loads between the 33 sampled ones are interpolated
     np.testing.assert_allclose(positive, expected, atol=0.0011)
     np.testing.assert_allclose(negative, expected, atol=0.0011)
@@ -93,9 +94,9 @@ def retried(tmp_path_factory):
     real_guess = solve.guess_from_qss
     steps = []
 
-    def quick_guess(model, step):  # keeps the test quick: the second guess at 50 m instead of 10 m
+    def quick_guess(model, step, line):  # keeps the test quick: the second guess at 50 m instead of 10 m
         steps.append(step)
-        return real_guess(model, max(step, 50.0))
+        return real_guess(model, max(step, 50.0), line)
 
     out = tmp_path_factory.mktemp("retry")
     lines: list[str] = []
@@ -158,11 +159,11 @@ def test_an_interrupted_retry_keeps_the_first_solution_and_says_so(tmp_path, mon
     real_guess = solve.guess_from_qss
     steps = []
 
-    def guess_then_interrupt(model, step):
+    def guess_then_interrupt(model, step, line):
         steps.append(step)
         if len(steps) > 1:
             raise KeyboardInterrupt  # SIGINT while the second guess is computed
-        return real_guess(model, step)
+        return real_guess(model, step, line)
 
     monkeypatch.setattr(solve, "sliding_spans", lambda model, sol, limit: [sliding.SlideSpan("fr", 1.0, 2.0, 3.0)])
     monkeypatch.setattr(solve, "guess_from_qss", guess_then_interrupt)
