@@ -39,6 +39,7 @@ with a plus sign.
 from __future__ import annotations
 
 import itertools
+import math
 from functools import cache
 from typing import Any
 
@@ -127,9 +128,35 @@ class PolynomialAeroParams:
         default=0.0,
     )
 
+    extrapolation: float = quantity(
+        "-",
+        "how far beyond the fitted data range the map follows its polynomial, as a fraction of the range's "
+        "half-width: each normalised input levels off smoothly (C2) at most this far outside [-1, 1], so the "
+        "map never extrapolates a polynomial far from its data (inf: the raw polynomial everywhere)",
+        default=0.25,
+        lower=0.0,
+        lower_open=True,
+    )
+
     def __attrs_post_init__(self) -> None:
         if any(s <= 0 for s in self.input_scale):
             raise ValueError("input_scale entries must be positive")
+
+
+def level_off(z: Any, margin: Any) -> Any:
+    """``z`` inside ``[-1, 1]``; beyond it ``sign(z) (1 + margin tanh((|z| - 1) / margin))``.
+
+    Value, slope and curvature are continuous at ``|z| = 1`` (C2), and the result never leaves
+    ``[-1 - margin, 1 + margin]``: a normalised map input past its data levels off instead of driving
+    the polynomial further out. The synthetic map's side force grows with the cube of the side-slip
+    (``racesim/aero/synthetic.py``): extrapolated from its +-4 deg data to 15 deg it gave 4 kN of
+    cornering force at 60 m/s, and road-course laps "drifted" the car to use it (rear tyres at four
+    times their peak slip angle). An infinite ``margin`` returns ``z``.
+    """
+    if isinstance(margin, (int, float)) and math.isinf(margin):
+        return z
+    over = ca.fmax(ca.fabs(z) - 1.0, 0.0)
+    return ca.if_else(ca.fabs(z) <= 1.0, z, ca.sign(z) * (1.0 + margin * ca.tanh(over / margin)))
 
 
 class PolynomialAero(Aero):
@@ -145,8 +172,10 @@ class PolynomialAero(Aero):
         return [(x[i] - p.input_offset[i]) / p.input_scale[i] for i in range(4)]
 
     def coefficients(self, front_ride_height: Any, rear_ride_height: Any, roll: Any, sideslip: Any) -> AeroCoefficients:
+        """(A1)-(A6) at the normalised inputs, each levelled off beyond the data range (``extrapolation``)."""
         p = self.params
-        terms = monomials(self.normalised_inputs(front_ride_height, rear_ride_height, roll, sideslip))
+        z = self.normalised_inputs(front_ride_height, rear_ride_height, roll, sideslip)
+        terms = monomials([level_off(zi, p.extrapolation) for zi in z])
         values = {}
         for name in COEFFICIENTS:
             c = getattr(p, name)

@@ -42,6 +42,13 @@ def soft_negative_part(t: Any, eps: Any) -> Any:
     return ca.if_else(t >= 0, 0.0, ca.if_else(t <= -eps, t + 0.5 * eps, blend))
 
 
+#: torque (N m) that scales the brake-balance row in the NLP (over the default band: the band is a car
+#: parameter, symbolic here), as the other torque rows are scaled (1e3 N m there): scaled by its +-5 N m band, the row weighed 200 times more than its neighbours and
+#: IPOPT's steps in heavy braking overshot it (road-course cold starts then oscillated at a primal
+#: infeasibility of 1e-2 to 3e1 for hundreds of iterations)
+BALANCE_NOMINAL_TORQUE = 1e3
+
+
 @attrs.frozen
 class PowerLimitedParams:
     p_max: float = quantity("W", "maximum engine power P_max", default=410.135e3, lower=0.0, lower_open=True)
@@ -121,7 +128,7 @@ class PowerLimited(Powertrain):
                 / p.brake_balance_tolerance,
                 -1.0,
                 1.0,
-                1.0,
+                BALANCE_NOMINAL_TORQUE / attrs.fields(PowerLimitedParams).brake_balance_tolerance.default,
             ),
             PathConstraint("front_right_brake_only", w["torque_fr"], -float("inf"), 0.0, 1e3),
             PathConstraint("front_left_brake_only", w["torque_fl"], -float("inf"), 0.0, 1e3),

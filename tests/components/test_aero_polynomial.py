@@ -87,9 +87,10 @@ def test_fitter_recovers_a_known_polynomial_to_round_off():
     for j, name in enumerate(COEFFICIENTS):
         np.testing.assert_allclose(fit.fits[name].coefficients, truth[:, j], rtol=0, atol=1e-11)
         assert fit.fits[name].residual_norm < 1e-11 * np.linalg.norm(y[:, j])
-    # automatic normalisation: other coefficients, same polynomial
+    # automatic normalisation: other coefficients, same polynomial (inside the data, where the map does not
+    # level off: test_the_map_levels_off_beyond_its_data)
     auto = fit_aero(x, y).aero()
-    x_new = _random_inputs(rng, 50)
+    x_new = np.clip(_random_inputs(rng, 50), x.min(axis=0), x.max(axis=0))
     ref = design_matrix((x_new - offset) / np.array(scale)) @ truth
     for i, xi in enumerate(x_new):
         c = auto.coefficients(*xi)
@@ -259,3 +260,24 @@ def test_shipped_map_rides_at_the_paper_ride_heights():
     assert apex["success"]
     front_turn, rear_turn = heights(1, apex, apex["y"])
     assert 10.0 < front_turn < front and 105.0 < rear_turn < 125.0
+
+
+def test_the_map_levels_off_beyond_its_data():
+    """Inside the normalised range [-1, 1] an input is used as it is; beyond, it approaches 1 + margin with
+    value, slope and curvature continuous at the edge (C2), and the map's side force stops growing."""
+    from racesim.aero.polynomial import level_off
+
+    z = ca.SX.sym("z")
+    f = ca.Function("f", [z], [level_off(z, 0.25)])
+    df = ca.Function("df", [z], [ca.jacobian(level_off(z, 0.25), z)])
+    d2f = ca.Function("d2f", [z], [ca.hessian(level_off(z, 0.25), z)[0]])
+    for edge in (1.0, -1.0):
+        below, above = edge * (1 - 1e-7), edge * (1 + 1e-7)
+        assert float(f(below)) == pytest.approx(float(f(above)), abs=1e-6)
+        assert float(df(below)) == pytest.approx(1.0) and float(df(above)) == pytest.approx(1.0, abs=1e-6)
+        assert float(d2f(below)) == pytest.approx(0.0) and float(d2f(above)) == pytest.approx(0.0, abs=1e-5)
+    assert float(f(0.3)) == 0.3 and float(f(50.0)) == pytest.approx(1.25) and float(f(-50.0)) == pytest.approx(-1.25)
+    assert float(level_off(3.0, float("inf"))) == 3.0
+    _, hi = CAR.aero.fit_range()[3]
+    side = [float(CAR.aero.loads(60.0, 0.035, 0.125, 0.0, b).f_ay) for b in (hi, 2 * hi, 4 * hi)]
+    assert abs(side[2]) < 1.3 * abs(side[0]) and side[2] == pytest.approx(side[1], rel=1e-3)
