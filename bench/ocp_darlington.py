@@ -44,7 +44,8 @@ def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     model = CarOnTrack(car, surf)
     opts = attrs.evolve(sc.section("solver") or SolverOptions(), intervals=intervals, jit=jit)  # the scenario's
     t0 = time.perf_counter()
-    guess, qss_lap = guess_from_qss(model, opts.qss_step)
+    guess, qss = guess_from_qss(model, opts.qss_step, opts.guess_line)
+    qss_lap = qss.lap_time_s
     qss_wall = time.perf_counter() - t0
     backend = make_backend(model, opts, progress=lambda line: None)
     build = backend.build()

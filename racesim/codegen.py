@@ -26,6 +26,16 @@ def cache_dir(kind: str) -> Path:
     return (Path(root) if root else Path.home() / ".cache" / "racesim") / kind
 
 
+def c_compiler() -> str:
+    """The C compiler to use: ``$CC``, else ``gcc``, else ``cc`` (the name, whether or not it is installed)."""
+    return os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc") or "gcc"
+
+
+def compiler_found() -> bool:
+    """Whether :func:`c_compiler` names a program on the PATH."""
+    return shutil.which(c_compiler()) is not None
+
+
 def compile_functions(
     functions: list[ca.Function], *, kind: str, prefix: str, flags: tuple[str, ...], compiler: str | None = None
 ) -> list[ca.Function]:
@@ -33,7 +43,7 @@ def compile_functions(
 
     ``compiler`` defaults to ``$CC``, else ``gcc``, else ``cc``.
     """
-    cc = compiler or os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc") or "gcc"
+    cc = compiler or c_compiler()
     if shutil.which(cc) is None:
         raise SolveError(f"C compiler '{cc}' not found")
     cg = ca.CodeGenerator(f"{prefix}.c", {"with_header": False})

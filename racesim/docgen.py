@@ -180,6 +180,8 @@ def option_table(cls: type) -> list[str]:
             continue
         if isinstance(f.default, attrs.Factory):  # type: ignore[arg-type]
             default, kind = "{}", "mapping"
+        elif f.default is None:  # derived when not given (e.g. from the track: racesim.lap.track_defaults)
+            default, kind = "`auto`", info.get("kind") or "auto"
         else:
             value = list(f.default) if isinstance(f.default, tuple) else f.default  # as written in YAML
             default = _number(value) if isinstance(value, float) else f"`{value}`"

@@ -26,7 +26,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out", default="out/solve", help="output folder (default out/solve)")
     parser.add_argument(
-        "--intervals", type=int, help="collocation intervals (default: scenario solver.intervals or 250)"
+        "--intervals",
+        type=int,
+        help="collocation intervals, a uniform mesh (default: scenario solver.intervals, else graded by the track's "
+        "corner radii)",
     )
     parser.add_argument("--degree", type=int, help="LGR degree per interval (default 3)")
     parser.add_argument("--refine", action="store_true", help="hp mesh refinement to solver.mesh_tolerance")
@@ -50,6 +53,19 @@ def options_from(args: argparse.Namespace, scenario) -> object:
     if args.refine:
         changes["refine"] = True
     return attrs.evolve(opts, **changes) if changes else opts
+
+
+def outcome_line(kind: str, s: dict[str, Any]) -> str:
+    """The last line of one surface's solve; a solve that did not converge leads with that."""
+    effort = (f"{s['iterations']} iterations, build {s['build_wall_s']:.2f} s, solve {s['solve_wall_s']:.1f} s, "
+              f"{s['total_wall_s']:.1f} s in all")  # fmt: skip
+    if not s["converged"]:
+        return (f"{kind}: NOT CONVERGED ({s['status']}) after {effort}; the last iterate is saved (its lap "
+                f"{s['lap_time_s']:.3f} s, constraint violation {s['max_constraint_violation']:.1e}, is no result)")  # fmt: skip
+    state = "converged"
+    if s["warnings"]:
+        state += f" (with {len(s['warnings'])} warning{'s' if len(s['warnings']) > 1 else ''}, above)"
+    return f"{kind}: {state}: lap {s['lap_time_s']:.3f} s, J {s['J']:.3f}, {effort}"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -117,15 +133,7 @@ def _run(args: argparse.Namespace, guard: Any) -> int:
             return EXIT_INTERRUPTED
         with _deferred(guard):
             figures.write_all({kind: res.table}, folder, res.model.surface)
-        s = res.summary
-        state = "converged" if s["converged"] else f"NOT CONVERGED ({s['status']}), last iterate saved"
-        if s["warnings"]:
-            state += f" (with {len(s['warnings'])} warning{'s' if len(s['warnings']) > 1 else ''}, above)"
-        print(
-            f"{kind}: lap {s['lap_time_s']:.3f} s, J {s['J']:.3f}, {s['iterations']} iterations, "
-            f"build {s['build_wall_s']:.2f} s, solve {s['solve_wall_s']:.1f} s: {state}",
-            flush=True,
-        )
+        print(outcome_line(kind, res.summary), flush=True)
         results[kind] = res
     if len(results) > 1:
         runs = {k: r.table for k, r in results.items()}

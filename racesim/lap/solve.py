@@ -23,8 +23,10 @@ import attrs
 import numpy as np
 
 from racesim import registry
+from racesim.codegen import cache_dir, compiler_found
 from racesim.csvio import format_csv, read_csv
-from racesim.errors import ConfigError
+from racesim.errors import ConfigError, SolveError
+from racesim.lap import track_defaults
 from racesim.lap.sliding import describe as describe_sliding
 from racesim.lap.sliding import sliding_spans
 from racesim.loading import check_keys
@@ -46,9 +48,26 @@ LAP_IPOPT: dict = {
 }
 
 
-def _doc(description: str, valid: str = "") -> dict[str, Any]:
-    """Field metadata of an options section: its reference-documentation text (``racesim.docgen``)."""
-    return {"racesim.option": {"description": description, "valid": valid}}
+#: ``jit: auto`` compiles the interval derivatives from this many collocation points on: below it the one-off
+#: compile (about a minute) costs more than it saves (a 450-point Darlington solve takes about a minute)
+JIT_MIN_POINTS = 600
+#: settings whose value may be ``auto`` (derived from the track: racesim.lap.track_defaults)
+AUTO_KEYS = ("intervals", "coarse_intervals", "qss_step", "jit")
+#: the line the quasi-steady guess runs on (``solver.guess_line``)
+GUESS_LINES = ("minimum_curvature", "centre")
+#: clearance (m) the minimum-curvature guess line keeps from each boundary beyond the car's half track
+LINE_CLEARANCE = 0.5
+
+
+def _doc(description: str, valid: str = "", kind: str = "") -> dict[str, Any]:
+    """Field metadata of an options section: its reference-documentation text (``racesim.docgen``; ``kind``
+    names the type of a field whose default, None, is ``auto``)."""
+    return {"racesim.option": {"description": description, "valid": valid, "kind": kind}}
+
+
+def _auto_option(converter: Any, description: str, valid: str, kind: str) -> Any:
+    """An options field whose default, None, reads ``auto`` (derived when the solve starts: ``resolve_auto``)."""
+    return attrs.field(default=None, converter=converter, metadata=_doc(description, valid, kind))
 
 
 def _option(default: Any, description: str, kind: type | None = None, valid: str = "") -> Any:
@@ -64,36 +83,60 @@ class SolverOptions:
     """The scenario's ``solver:`` section."""
 
     backend: str = _option("casadi_lgr", "optimal-control backend: a registry key of `racesim.ocp_backends`")
-    intervals: int = _option(250, "mesh intervals (uniform start mesh)", int, "4 to 20000")
+    intervals: int | None = _auto_option(
+        attrs.converters.optional(int),
+        "mesh intervals: a number gives a uniform mesh; `auto` (the default) grades the interval length with "
+        "the corner radius, half the radius between 5 and 20 m (racesim.lap.track_defaults; printed)",
+        "auto, or 4 to 20000",
+        "auto or integer",
+    )
     degree: int = _option(3, "LGR collocation degree per interval", int, "1 to 12")
-    coarse_intervals: tuple[int, ...] = attrs.field(
-        default=(60, 120),
-        converter=continuation_levels,
-        metadata=_doc(
-            "continuation of a cold start: solve these uniform meshes in turn, the first from the quasi-steady "
-            "guess, each next one and then `intervals` from the one before (levels not below `intervals` are "
-            "skipped; 0 turns it off). The doubling matters: on Darlington at 250-1000 intervals, curved and flat, "
-            "60 then 120 took 32-132 final-pass iterations where 60 alone took 86-175",
-            "0, or a whole number or increasing list of whole numbers from 4 to 20000",
-        ),
+    coarse_intervals: tuple[int, ...] | None = _auto_option(
+        attrs.converters.optional(continuation_levels),
+        "continuation of a cold start: solve these uniform meshes in turn, the first from the quasi-steady "
+        "guess, each next one and then `intervals` from the one before (levels not below `intervals` are "
+        "skipped; 0 turns it off; a level that does not converge in 400 iterations hands its best iterate "
+        "on). `auto` (the default) is none: a coarse mesh does not resolve a road course's corners and its "
+        "optimum is another lap (racesim.lap.track_defaults). On an oval the doubling pays: on Darlington at "
+        "250-1000 intervals, curved and flat, 60 then 120 took 32-132 final-pass iterations where 60 alone "
+        "took 86-175",
+        "auto, 0, or a whole number or increasing list of whole numbers from 4 to 20000",
+        "auto or list",
     )
     refine: bool = _option(False, "hp mesh refinement (Patterson-Hager-Rao) to `mesh_tolerance`")
-    jit: bool = _option(
-        False,
+    jit: bool | None = _auto_option(
+        None,
         "compile the interval derivatives with the C compiler (cached by content hash in "
-        "`$RACESIM_CACHE_DIR/ocp`): about a minute once, then about 5x faster derivatives",
+        "`$RACESIM_CACHE_DIR/ocp`): about a minute once per car model and degree, then iterations about 3x "
+        f"faster. `auto` (the default): compile when the mesh has at least {JIT_MIN_POINTS} collocation points "
+        "and a C compiler is found, and fall back to CasADi's virtual machine if compiling fails",
+        "auto, true or false",
+        "auto or true/false",
     )
     mesh_tolerance: float = _option(1e-3, "relative collocation error every interval must reach", float, "> 0")
     max_degree: int = _option(8, "highest degree refinement may raise an interval to (then it splits)", int, "> 0")
     refine_passes: int = _option(20, "most refinement passes (solves)", int, "> 0")
     max_iter: int = _option(1500, "IPOPT iteration limit per solve", int, "1 to 1000000")
-    qss_step: float = _option(10.0, "station step of the quasi-steady initial guess, m", float, "> 0")
+    qss_step: float | None = _auto_option(
+        attrs.converters.optional(float),
+        "station step of the quasi-steady initial guess, m; `auto` (the default): half the 5th-percentile "
+        "corner radius, 8 to 40 m",
+        "auto, or > 0",
+        "auto or number",
+    )
+    guess_line: str = _option(
+        "minimum_curvature",
+        "line the quasi-steady initial guess runs on: `minimum_curvature` (the least-curvature line inside the "
+        "track less the car's half track and 0.5 m, racesim.qss.racing_line) or `centre`",
+        valid="minimum_curvature, centre",
+    )
     output_step: float = _option(1.0, "row step of `solution.csv`, m", float, "> 0")
     slide_limit: float = _option(
         2.0,
-        "warn when a converged solution runs a tyre beyond this multiple of the slip angle of its pure-slip "
-        "lateral-force peak at any collocation point (racesim.lap.sliding): the mark of a spurious local "
-        "optimum with sawing steering; 0 turns the check off",
+        "warn when a converged solution runs a front tyre beyond this multiple of the slip angle of its "
+        "pure-slip lateral-force peak at any collocation point (racesim.lap.sliding): the mark of a spurious "
+        "local optimum with sawing steering (rear tyres beyond it are listed as `rear_sliding`, a note: "
+        "oversteer can be optimal); 0 turns the check off",
         float,
         "0, or a number >= 1",
     )
@@ -116,14 +159,16 @@ class SolverOptions:
     )
 
     def __attrs_post_init__(self) -> None:
-        if not 4 <= self.intervals <= 20000:
+        if self.intervals is not None and not 4 <= self.intervals <= 20000:
             raise ValueError("solver.intervals must be between 4 and 20000")
         if not 1 <= self.max_iter <= 1_000_000:
             raise ValueError("solver.max_iter must be between 1 and 1000000")
         if not 1 <= self.degree <= 12:
             raise ValueError("solver.degree must be between 1 and 12")
-        if not all(4 <= n <= 20000 for n in self.coarse_intervals):
+        if not all(4 <= n <= 20000 for n in self.coarse_intervals or ()):
             raise ValueError("solver.coarse_intervals must be 0 or numbers of intervals between 4 and 20000")
+        if self.guess_line not in GUESS_LINES:
+            raise ValueError(f"solver.guess_line must be one of {', '.join(GUESS_LINES)}")
         if not (self.slide_limit == 0 or 1 <= self.slide_limit < math.inf):
             raise ValueError("solver.slide_limit must be 0 or a finite number >= 1")
 
@@ -152,6 +197,7 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
     if not isinstance(data, dict):
         raise ConfigError("wrong type", file=file, key=key, expected="a mapping", found=data)
     check_keys(data, {f.name: False for f in attrs.fields(SolverOptions)}, file, prefix=f"{key}.")
+    data = {k: None if k in AUTO_KEYS and v == "auto" else v for k, v in data.items()}
     for name in ("ipopt", "regularisation"):
         value = data.get(name, {})
         if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
@@ -181,7 +227,8 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
         if value is not None and (
             isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value) or value <= 0
         ):
-            raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected="a finite number > 0", found=value)
+            expected = "auto or a finite number > 0" if name in AUTO_KEYS else "a finite number > 0"
+            raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected=expected, found=value)
     value = data.get("slide_limit")
     if value is not None and (
         isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value)
@@ -192,9 +239,9 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
     value = data.get("coarse_intervals")
     if value is not None and not _continuation(value):
         raise ConfigError("bad value", file=file, key=f"{key}.coarse_intervals",
-                          expected="0 (off), or a whole number or increasing list of whole numbers from 4 to "
-                          "20000", found=value)  # fmt: skip
-    for flag in ("refine", "jit", "slide_retry"):
+                          expected="auto, 0 (off), or a whole number or increasing list of whole numbers from 4 "
+                          "to 20000", found=value)  # fmt: skip
+    for flag in ("refine", "slide_retry", *(["jit"] if data.get("jit") is not None else [])):
         if flag in data and not isinstance(data[flag], bool):
             raise ConfigError("wrong type", file=file, key=f"{key}.{flag}", expected="true or false", found=data[flag])
     if "backend" in data and not isinstance(data["backend"], str):
@@ -219,13 +266,55 @@ class LapResult:
     qss_lap_s: float | None
 
 
-def guess_from_qss(model: CarOnTrack, step: float) -> tuple[InitialGuess, float]:
-    from racesim.qss.profile import solve_qss
+def guess_from_qss(model: CarOnTrack, step: float, line: str = "minimum_curvature") -> tuple[InitialGuess, Any]:
+    """The quasi-steady lap at stations ``step`` m apart along ``line`` (``GUESS_LINES``) as an initial guess.
 
-    res = solve_qss(model, step=step)
+    Returns the guess and the :class:`~racesim.qss.profile.QSSResult` (lap time, failed stations).
+    """
+    from racesim.qss.profile import solve_qss, stations
+    from racesim.qss.racing_line import minimum_curvature_line
+
+    n_line = None
+    if line == "minimum_curvature":
+        ch = model.car.chassis
+        n_line = minimum_curvature_line(model.surface, stations(model.surface.length, step),
+                                        margin=max(ch.w_f, ch.w_r) + LINE_CLEARANCE)  # fmt: skip
+    res = solve_qss(model, step=step, n_line=n_line)
     values = dict(res.states)
     values["t"] = res.t
-    return InitialGuess(res.s, values), res.lap_time_s
+    values.update(rates_along(res.t, res.lap_time_s, values))
+    return InitialGuess(res.s, values), res
+
+
+def describe_failed_stations(qss: Any, most: int = 6) -> str:
+    """One line naming the quasi-steady stations that found no plausible steady state."""
+    listed = ", ".join(f"{x:.0f}" for x in qss.failed_s[:most])
+    more = f" and {len(qss.failed_s) - most} more" if len(qss.failed_s) > most else ""
+    return (f"quasi-steady lap: no plausible steady state at {len(qss.failed_s)} of {len(qss.s)} stations "
+            f"(s = {listed}{more} m): their states are interpolated from the neighbouring stations")  # fmt: skip
+
+
+def rates_along(t: np.ndarray, lap_time: float, values: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The rate variables that a steady-state profile leaves out, as time derivatives along it.
+
+    The steer rate ``delta_rate`` (rad/s) and acceleration ``delta_acc`` (rad/s^2) and the slip-ratio
+    rates ``kappa_rate_*`` (1/s) from periodic central differences in the profile's time ``t`` (s, one
+    lap ``lap_time``; second order on the uneven times). Without them the collocated rows ``delta' = delta_rate``, ``kappa' = kappa_rate``
+    start far from zero (by up to 400 scaled units on a road course) wherever the profile's steer or
+    slips change.
+    """
+    t_ext = np.concatenate([[t[-1] - lap_time], t, [t[0] + lap_time]])
+
+    def rate(x: np.ndarray) -> np.ndarray:
+        return np.gradient(np.concatenate([[x[-1]], x, [x[0]]]), t_ext)[1:-1]
+
+    out = {}
+    if "delta" in values:
+        out["delta_rate"] = rate(values["delta"])
+        out["delta_acc"] = rate(out["delta_rate"])
+    for name in [k for k in values if k.startswith("kappa_")]:
+        out[f"kappa_rate_{name[len('kappa_') :]}"] = rate(values[name])
+    return out
 
 
 def guess_from_csv(path: Path, model: CarOnTrack) -> InitialGuess:
@@ -242,8 +331,21 @@ def guess_from_csv(path: Path, model: CarOnTrack) -> InitialGuess:
     return InitialGuess(s, values)
 
 
-def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any) -> Any:
+def resolve_auto(model: CarOnTrack, opts: SolverOptions) -> tuple[SolverOptions, track_defaults.Chosen]:
+    """The settings left at ``auto`` made concrete for ``model``'s track: ``opts`` with its guess step, and
+    the chosen mesh and continuation (:mod:`racesim.lap.track_defaults`; ``note`` says what was chosen)."""
+    chosen = track_defaults.choose(model.surface, intervals=opts.intervals, degree=opts.degree,
+                                   coarse=opts.coarse_intervals, qss_step=opts.qss_step)  # fmt: skip
+    return attrs.evolve(opts, qss_step=chosen.qss_step), chosen
+
+
+def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any, chosen: Any = None) -> Any:
+    """The scenario's backend for ``model``; ``chosen`` (from :func:`resolve_auto`, computed when None) gives
+    the mesh and continuation of the ``auto`` settings."""
     from racesim.ocp.refine import MeshRefinement
+
+    if chosen is None:
+        _, chosen = resolve_auto(model, opts)
 
     cls = registry.resolve("ocp_backends", opts.backend, key="solver.backend")
     merged = {**LAP_IPOPT, **opts.ipopt}
@@ -255,12 +357,21 @@ def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any) -> Any:
         if opts.refine
         else None
     )
-    extra: dict[str, Any] = {"jit": True} if opts.jit else {}  # only a backend that compiles needs to accept it
-    if opts.coarse_intervals and "coarse_intervals" in inspect.signature(cls).parameters:
-        extra["coarse_intervals"] = opts.coarse_intervals  # an optimisation: backends without it start cold
+    accepts = inspect.signature(cls).parameters
+    points = chosen.mesh.n_collocation if chosen.mesh is not None else opts.intervals * opts.degree
+    jit = opts.jit if opts.jit is not None else ("jit" in accepts and points >= JIT_MIN_POINTS and compiler_found())
+    extra: dict[str, Any] = {"jit": True} if jit else {}  # only a backend that compiles needs to accept it
+    if chosen.mesh is not None and "mesh" in accepts:
+        extra["mesh"] = chosen.mesh
+    # continuation is an optimisation: backends without it start cold
+    if chosen.continuation and "continuation" in accepts:
+        extra["continuation"] = chosen.continuation
+    elif opts.coarse_intervals and "coarse_intervals" in accepts:
+        extra["coarse_intervals"] = opts.coarse_intervals
+    intervals = chosen.mesh.intervals if chosen.mesh is not None else opts.intervals
     return cls(
         model.lap_problem(),
-        transcription=Radau(degree=opts.degree, intervals=opts.intervals),
+        transcription=Radau(degree=opts.degree, intervals=intervals),
         refinement=refinement,
         options=options,
         progress=progress,
@@ -289,9 +400,24 @@ def write_table(path: Path, table: dict[str, np.ndarray], comments: list[str]) -
     atomic_write_text(path, format_csv(header, data, comments))
 
 
+#: the steered axle, whose tyres sliding past their peak mark the spurious sawing-steering optimum
+#: (racesim.lap.sliding). The rear tyres may run past theirs in a real optimum of this model: trail-braking
+#: into a road course's hairpins and counter-steered through its chicanes, the Perantoni tyre keeps
+#: nearly 90 % of its peak side force at three times its peak slip angle and the locked differential
+#: resists turning in (Spielberg: rear slip angles of 0.13-0.18 rad with the front tyres below 1.1x).
+STEERED = ("fr", "fl")
+
+
+def slide_spans(model: CarOnTrack, sol: Any, opts: SolverOptions) -> tuple[list[Any], list[Any]]:
+    """The slides past ``opts.slide_limit`` in a converged ``sol``: those of the steered axle (the mark of a
+    spurious optimum) and the others (none when the check is off)."""
+    spans = sliding_spans(model, sol, opts.slide_limit) if opts.slide_limit and sol.converged else []
+    return [x for x in spans if x.corner in STEERED], [x for x in spans if x.corner not in STEERED]
+
+
 def slides(model: CarOnTrack, sol: Any, opts: SolverOptions) -> list[Any]:
-    """The tyres' slides past ``opts.slide_limit`` in a converged ``sol`` (none when the check is off)."""
-    return sliding_spans(model, sol, opts.slide_limit) if opts.slide_limit and sol.converged else []
+    """The steered axle's slides past ``opts.slide_limit`` in a converged ``sol`` (:func:`slide_spans`)."""
+    return slide_spans(model, sol, opts)[0]
 
 
 def _solve_again(
@@ -305,8 +431,8 @@ def _solve_again(
     step = min(opts.qss_step / 2, 10.0)
     progress(f"{describe_sliding(spans, opts.slide_limit)}; solving again from a guess at {step:g} m stations")
     try:
-        guess, qss_lap = guess_from_qss(model, step)
-        progress(f"quasi-steady lap {qss_lap:.3f} s")
+        guess, qss = guess_from_qss(model, step, opts.guess_line)
+        progress(f"quasi-steady lap {qss.lap_time_s:.3f} s")
         again = backend.solve(guess)
     except KeyboardInterrupt:
         again = None
@@ -342,29 +468,53 @@ def solve_scenario(
     car = car or scenario.car()
     surface = scenario.track().surface(surface_kind, direction=scenario.direction)
     model = CarOnTrack(car, surface, regularisation=opts.regularisation)
-    qss_lap = None
+    if warm_start is not None:  # a solution to start from is already a racing line: no continuation before it
+        opts = attrs.evolve(opts, coarse_intervals=0)
+    opts, chosen = resolve_auto(model, opts)
+    if chosen.note:
+        progress(chosen.note)
+    qss_lap, qss = None, None
     if warm_start is not None:
         csv = warm_start / "solution.csv" if warm_start.is_dir() else warm_start
         guess = guess_from_csv(csv, model)
         progress(f"warm start from {csv}")
     else:
-        progress(f"initial guess: quasi-steady lap (stations every {opts.qss_step} m)")
+        progress(f"initial guess: quasi-steady lap on the {opts.guess_line.replace('_', '-')} line "
+                 f"(stations every {opts.qss_step:g} m)")  # fmt: skip
         started = time.perf_counter()
-        guess, qss_lap = guess_from_qss(model, opts.qss_step)
+        guess, qss = guess_from_qss(model, opts.qss_step, opts.guess_line)
+        qss_lap = qss.lap_time_s
         progress(f"quasi-steady lap {qss_lap:.3f} s (the guess took {time.perf_counter() - started:.1f} s)")
-    # a solution to start from is already a racing line: no continuation before it
-    backend = make_backend(model, opts if warm_start is None else attrs.evolve(opts, coarse_intervals=0), progress)
-    build = backend.build()
-    progress(f"NLP built in {build:.2f} s ({opts.intervals} intervals, degree {opts.degree})")
+        if qss.failed_s:
+            progress(describe_failed_stations(qss))
+    backend = make_backend(model, opts, progress, chosen)
+    if getattr(backend, "jit", False):
+        progress(f"the interval derivatives are compiled C: built once per car model and degree (about a minute), "
+                 f"then loaded from {cache_dir('ocp')}")  # fmt: skip
+    try:
+        build = backend.build()
+    except SolveError as exc:
+        if opts.jit is not None:
+            raise
+        progress(f"note: compiling failed ({exc}); solving with CasADi's virtual machine instead")
+        backend = make_backend(model, attrs.evolve(opts, jit=False), progress, chosen)
+        build = backend.build()
+    intervals = backend.mesh.intervals if hasattr(backend, "mesh") else opts.intervals
+    progress(f"NLP built in {build:.2f} s ({intervals} intervals, degree {opts.degree})")
     coarse = backend.continuation_meshes() if hasattr(backend, "continuation_meshes") else []
     if coarse:
         levels = " then ".join(str(m.intervals) for m in coarse)
-        progress(f"cold start: {levels} intervals first, then {opts.intervals} from that solution")
+        progress(f"cold start: {levels} intervals first, then {intervals} from that solution")
     sol = backend.solve(guess)
-    spans = slides(model, sol, opts)
+    spans, rear = slide_spans(model, sol, opts)
     retry = None
     if spans and warm_start is None and opts.slide_retry:
         sol, spans, retry = _solve_again(model, backend, sol, spans, opts, progress)
+        if retry.get("kept") == "second":
+            rear = slide_spans(model, sol, opts)[1]
+    if rear:
+        progress(f"note: rear {describe_sliding(rear, opts.slide_limit)} (oversteer under braking or power, "
+                 "not the sawing-steering mark of a spurious optimum)")  # fmt: skip
     warnings = []
     if spans:
         warnings.append(
@@ -382,7 +532,7 @@ def solve_scenario(
         "converged": bool(sol.converged),
         "incomplete": bool(getattr(sol, "incomplete", False)) or bool(retry and retry.get("interrupted")),
         "iterations": int(sol.iterations),
-        "intervals": int(sol.mesh.intervals if hasattr(sol.mesh, "intervals") else opts.intervals),
+        "intervals": int(sol.mesh.intervals if hasattr(sol.mesh, "intervals") else intervals),
         "degree": opts.degree,
         "build_wall_s": float(sol.build_time),
         "solve_wall_s": float(sol.solve_time),
@@ -395,8 +545,11 @@ def solve_scenario(
         "track": str(scenario.track_path),
         "car": car.name,
         "qss_lap_time_s": qss_lap,
+        "qss_failed_stations_s": list(qss.failed_s) if qss is not None else [],
+        "settings": {"qss_step_m": opts.qss_step, "guess_line": opts.guess_line, "chosen": chosen.note or None},
         "warnings": warnings,
         "sliding": [attrs.asdict(span) for span in spans],
+        "rear_sliding": [attrs.asdict(span) for span in rear],
         "slide_retry": retry,
         "paper_table_1_s": {"measured": 30.60, "industrial": 29.78, "optimal_flat": 30.48, "optimal_curved": 30.63},
     }

@@ -17,10 +17,14 @@ hash in ``$RACESIM_CACHE_DIR/ocp``; about 2.5x faster derivative evaluation, off
 instead of the transcription's uniform one), ``coarse_intervals`` (continuation of a cold start: a
 number or an increasing list of numbers of uniform intervals; the first is solved from the guess, each
 next one from the one before, and the mesh from the last; levels not below the mesh's intervals are
-skipped; 0 or an empty list, the default here, turns it off).
+skipped; 0 or an empty list, the default here, turns it off), ``continuation`` (explicit continuation
+meshes instead, e.g. graded like the mesh). A continuation level is capped at
+:data:`CONTINUATION_MAX_ITER` iterations; one that does not converge hands on its last iterate when that
+is less infeasible than its start (without multipliers), else its own start. Each pass is announced on
+``progress`` with its mesh and NLP size (``-- continuation 1 of 2: 60 intervals (180 points): ...``).
 
 Options are CasADi ``nlpsol`` options (IPOPT ones prefixed ``ipopt.``) merged over
-:data:`IPOPT_DEFAULTS`; warm starts add :data:`WARM_START_OPTIONS` (with duals, on the same mesh
+:data:`IPOPT_DEFAULTS`; a cold start adds :data:`COLD_START_OPTIONS`, warm starts :data:`WARM_START_OPTIONS` (with duals, on the same mesh
 or moved to a new one) or :data:`PRIMAL_START_OPTIONS` (primal only, when the earlier solution has
 no multipliers), both overridable by the caller.
 """
@@ -77,6 +81,19 @@ WARM_START_OPTIONS: dict[str, Any] = {
 #: intervals took 385 iterations monotone and 81 adaptive; 60 -> 500, 154.
 PRIMAL_START_OPTIONS: dict[str, Any] = {"ipopt.mu_strategy": "adaptive", "ipopt.mu_init": 1e-3}
 
+#: cold start (from a guess): IPOPT's adaptive barrier (Nocedal-Waechter-Waltz quality function) from the
+#: default mu_init. On road courses the monotone barrier spent 140-170 iterations at mu = 0.1, the Hessian
+#: regularised by up to 1e8, before the iterate became feasible; the adaptive one took 40-60 (Spielberg,
+#: 237 and 300 intervals, from the quasi-steady guess on the least-curvature line). Its barrier is capped at
+#: the initial 0.1: uncapped (1e5) it rose to 6e4 on Austin and the Hessian needed 1e8 of regularisation,
+#: the iterate crawling; capped, the same start was feasible after 120 iterations
+COLD_START_OPTIONS: dict[str, Any] = {"ipopt.mu_strategy": "adaptive", "ipopt.mu_max": 0.1}
+
+#: iteration limit of a continuation level: it only makes a start for the next mesh, so a level that has
+#: not converged by then hands its best iterate on instead of spending the solve's whole limit (a
+#: 60-interval level on a 4.3 km road course ran 1500 iterations at a constraint violation near 1)
+CONTINUATION_MAX_ITER = 400
+
 
 class CasadiLGR(OCPBackend):
     """LGR collocation of the lap problem solved by a CasADi ``nlpsol`` plug-in (IPOPT by default)."""
@@ -99,6 +116,7 @@ class CasadiLGR(OCPBackend):
         jit: bool = False,
         derivatives: str = "interval",
         coarse_intervals: int | Sequence[int] = 0,
+        continuation: Sequence[Mesh] | None = None,
     ) -> None:
         super().__init__(problem, transcription=transcription, refinement=refinement, options=options,
                          progress=progress)  # fmt: skip
@@ -110,6 +128,8 @@ class CasadiLGR(OCPBackend):
         self.derivatives = derivatives
         #: continuation of a cold start: uniform interval counts solved in turn before the mesh (empty: off)
         self.coarse_intervals = continuation_levels(coarse_intervals)
+        #: explicit continuation meshes (e.g. graded like the mesh), used instead of ``coarse_intervals``
+        self.continuation = list(continuation) if continuation is not None else None
         self.mesh = mesh or self.transcription.mesh(problem.length)
         self._nlp: LGRTranscription | None = None
         self._solvers: dict[str, Any] = {}
@@ -125,6 +145,9 @@ class CasadiLGR(OCPBackend):
     # ----------------------------------------------------------------- options
     def default_options(self) -> dict[str, Any]:
         return dict(IPOPT_DEFAULTS) if self.nlp_solver == "ipopt" else {"print_time": False}
+
+    def cold_options(self) -> dict[str, Any]:
+        return dict(COLD_START_OPTIONS) if self.nlp_solver == "ipopt" else {}
 
     def warm_options(self, with_duals: bool) -> dict[str, Any]:
         if self.nlp_solver != "ipopt":
@@ -146,7 +169,8 @@ class CasadiLGR(OCPBackend):
                                              shared=self._interval_code)  # fmt: skip
                 self._solvers = {}
                 self._unreported_build += self._nlp.build_time
-            del self._kept[max(1, len(self.coarse_intervals)) :]
+            levels = len(self.continuation) if self.continuation is not None else len(self.coarse_intervals)
+            del self._kept[max(1, levels) :]
             self.mesh = mesh
         return self._nlp
 
@@ -175,16 +199,22 @@ class CasadiLGR(OCPBackend):
         ref = self.refinement
         history: list[dict[str, Any]] = []
         mesh = warm_start.mesh if warm_start is not None and ref is not None else self.mesh
-        for coarse in self.continuation_meshes() if warm_start is None else []:
-            start = self._solve_on(coarse, guess if warm_start is None else None, warm_start, p)
+        levels = self.continuation_meshes() if warm_start is None else []
+        for number, coarse in enumerate(levels, start=1):
+            self._say(f"continuation {number} of {len(levels)}: {self._describe(coarse)}")
+            start = self._solve_on(coarse, guess if warm_start is None else None, warm_start, p,
+                                   max_iter=CONTINUATION_MAX_ITER)  # fmt: skip
             history.append(_pass_record(start))
             if start.incomplete:
                 return _with_history(start, history)
-            if not start.converged:  # the next mesh starts from the last converged level (or the guess)
-                break
+            if not start.converged:
+                warm_start = self._after_failed_level(start, warm_start)
+                continue
             warm_start = start
         sol: OCPSolution | None = None
-        for _ in range(ref.max_passes if ref is not None else 1):
+        for number in range(ref.max_passes if ref is not None else 1):
+            label = "solve" if ref is None else f"refinement pass {number + 1}"
+            self._say(f"{label}: {self._describe(mesh)}")
             if sol is None:
                 sol = self._solve_on(mesh, guess if warm_start is None else None, warm_start, p)
             else:
@@ -199,10 +229,41 @@ class CasadiLGR(OCPBackend):
         assert sol is not None
         return _with_history(sol, history)
 
+    def _say(self, line: str) -> None:
+        if self.progress is not None:
+            self.progress(f"-- {line}")
+
+    def _describe(self, mesh: Mesh) -> str:
+        """``N intervals (P points): V variables, C constraints`` of the NLP on ``mesh``."""
+        nlp = self.transcribe(mesh)
+        return (f"{mesh.intervals} intervals ({mesh.n_collocation} points): {nlp.nw} variables, "
+                f"{nlp.ng_total} constraints")  # fmt: skip
+
+    def _after_failed_level(self, failed: OCPSolution, previous: OCPSolution | None) -> OCPSolution | None:
+        """The start for the next mesh after a continuation level that did not converge: the best iterate so far.
+
+        That is the failed level's last iterate when it is finite and less infeasible than the point the
+        level started from (its multipliers are dropped: they are not those of a solution), else the
+        start the level had (the previous level's solution, or None for the guess).
+        """
+        better = bool(np.all(np.isfinite(failed.w)) and failed.max_violation < failed.start_violation)
+        self._say(
+            f"continuation on {failed.mesh.intervals} intervals did not converge ({failed.status}, constraint "
+            f"violation {failed.max_violation:.2e}, {failed.start_violation:.2e} at its start): the next mesh "
+            + ("starts from its last iterate" if better else "starts from where this one started")
+        )
+        if not better:
+            return previous
+        failed.lam_x = failed.lam_g = None
+        return failed
+
     def continuation_meshes(self) -> list[Mesh]:
-        """The uniform meshes a cold start solves before its mesh: ``coarse_intervals`` below its intervals."""
-        return [Mesh.uniform(self.problem.length, n, self.transcription.degree)
-                for n in self.coarse_intervals if n < self.mesh.intervals]  # fmt: skip
+        """The meshes a cold start solves before its mesh: ``continuation``, else uniform ones of
+        ``coarse_intervals``, with fewer intervals than the mesh."""
+        levels = self.continuation
+        if levels is None:
+            levels = [Mesh.uniform(self.problem.length, n, self.transcription.degree) for n in self.coarse_intervals]
+        return [m for m in levels if m.intervals < self.mesh.intervals]
 
     def solve_on_mesh(
         self,
@@ -219,7 +280,7 @@ class CasadiLGR(OCPBackend):
     def _start(self, nlp: LGRTranscription, guess: InitialGuess | None, warm: OCPSolution | None) -> dict[str, Any]:
         if warm is None:
             X, U, Z = guess_on_mesh(self.problem, nlp.mesh, guess)
-            return {"x0": nlp.pack(X, U, Z), "options": {}}
+            return {"x0": nlp.pack(X, U, Z), "options": self.cold_options()}
         duals = self.warm_duals and warm.lam_x is not None and warm.lam_g is not None
         if warm.mesh.same_as(nlp.mesh) and warm.w is not None:
             start: dict[str, Any] = {"x0": warm.w}
@@ -247,10 +308,21 @@ class CasadiLGR(OCPBackend):
         start["options"] = self.warm_options(duals)
         return start
 
-    def _solve_on(self, mesh: Mesh, guess: InitialGuess | None, warm: OCPSolution | None, p: np.ndarray) -> OCPSolution:
+    def _solve_on(
+        self,
+        mesh: Mesh,
+        guess: InitialGuess | None,
+        warm: OCPSolution | None,
+        p: np.ndarray,
+        *,
+        max_iter: int | None = None,
+    ) -> OCPSolution:
+        """One NLP solve on ``mesh``; ``max_iter`` caps the iterations below the backend's own limit."""
         nlp = self.transcribe(mesh)
         start = self._start(nlp, guess, warm)
         options = {**self.default_options(), **start.pop("options"), **self.options}
+        if max_iter is not None and self.nlp_solver == "ipopt":
+            options["ipopt.max_iter"] = min(int(options.get("ipopt.max_iter", max_iter)), max_iter)
         if self.derivatives == "interval":
             options.update(nlp.derivative_options(self.nlp_solver))
         args = {"lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg, "p": nlp.parameter_values(p), **start}
@@ -260,6 +332,8 @@ class CasadiLGR(OCPBackend):
         X, U, Z = nlp.unpack(w)
         g = out.get("g")
         viol = nlp.violation(w, g) if g is not None else float("nan")
+        x0 = np.asarray(args["x0"], dtype=float)
+        start_viol = nlp.violation(x0, np.asarray(nlp.jac_g(x0, args["p"])[0], dtype=float))
         errors = None
         if np.all(np.isfinite(w)):
             errors = interval_errors(self.problem, mesh, X, U, Z, p,
@@ -277,6 +351,7 @@ class CasadiLGR(OCPBackend):
             build_time=self._report_build() + out["build_time"],
             solve_time=out["solve_time"],
             max_violation=viol,
+            start_violation=start_viol,
             parameters=p,
             incomplete=out["interrupted"],
             mesh_error=None if errors is None else float(errors.max()),

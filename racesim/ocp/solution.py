@@ -63,6 +63,8 @@ class OCPSolution:
     parameters: np.ndarray
     #: True when the solve was interrupted (SIGINT/KeyboardInterrupt or a stopping callback)
     incomplete: bool = False
+    #: max violation (scaled, as ``max_violation``) of the point the solve started from
+    start_violation: float = float("nan")
     #: max relative collocation error over the intervals (None until estimated)
     mesh_error: float | None = None
     interval_errors: np.ndarray | None = None

@@ -172,7 +172,8 @@ def solve_nominal(spec: ModelSpec) -> NominalData:
 
     t0 = time.perf_counter()
     entry, _ = _entry(spec)
-    guess, qss_lap = guess_from_qss(entry.model, entry.opts.qss_step)
+    guess, qss = guess_from_qss(entry.model, entry.opts.qss_step, entry.opts.guess_line)
+    qss_lap = qss.lap_time_s
     sol = entry.backend.solve(guess)
     entry.warm = sol
     summary = {

@@ -246,3 +246,32 @@ def test_cold_start_through_a_coarse_mesh() -> None:
     ] == [10, 15]
     warm = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10).solve(warm_start=direct)
     assert len(warm.history) == 1 and warm.J == pytest.approx(direct.J, rel=1e-6)
+
+
+def test_a_continuation_level_that_does_not_converge_is_said_and_hands_on_its_best_iterate(monkeypatch) -> None:
+    """A level stopped by its iteration cap is reported with its NLP size; the next mesh starts from its last
+    iterate (less infeasible than the guess), not from the guess, and the solve still converges."""
+    from racesim.ocp import casadi_lgr
+
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3, time_state=True)
+    direct = CasadiLGR(pb, transcription=Radau(4, 40)).solve()
+    monkeypatch.setattr(casadi_lgr, "CONTINUATION_MAX_ITER", 3)
+    lines: list[str] = []
+    backend = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10, progress=lines.append)
+    sol = backend.solve()
+    first, _ = sol.history
+    assert first["status"] == "Maximum_Iterations_Exceeded" and first["iterations"] == 3
+    assert sol.converged and sol.J == pytest.approx(direct.J, rel=1e-6)
+    headers = [line for line in lines if line.startswith("-- ")]
+    nlp10 = backend.transcribe(Mesh.uniform(L, 10, 4))
+    assert (
+        headers[0]
+        == f"-- continuation 1 of 1: 10 intervals (40 points): {nlp10.nw} variables, {nlp10.ng_total} constraints"
+    )
+    assert (
+        "did not converge (Maximum_Iterations_Exceeded" in headers[1] and "starts from its last iterate" in headers[1]
+    )
+    assert headers[2].startswith("-- solve: 40 intervals (160 points)")
+    # started from the coarse iterate: the fine pass began less infeasible than a start from the guess
+    cold = CasadiLGR(pb, transcription=Radau(4, 40)).solve()
+    assert sol.start_violation < cold.start_violation

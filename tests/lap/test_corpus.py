@@ -1,0 +1,49 @@
+"""Public circuits nobody here wrote, fitted and solved as a new user would: default car, default settings.
+
+Two circuits of the TUM racetrack database in ``../shared/data/tracks`` (plan view, 5 m stations):
+Norisring (2.3 km street circuit, two hairpins) and Oschersleben (3.7 km). Each is fitted with
+``racesim fit-track`` (format detected, step from the survey) and solved flat with ``racesim solve``
+and nothing but the car and the track in the scenario, so every solver setting is its track-derived
+default. The lap must converge from the cold start without a slide warning, at a mean speed a 410 kW,
+1.55 t car can hold on a road course (35-60 m/s), and faster than the quasi-steady lap on its guess
+line. ``bench/track_corpus.py`` runs all 24 circuits.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from racesim.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+CORPUS = ROOT.parent / "shared" / "data" / "tracks"
+
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(not CORPUS.is_dir(), reason=f"the public-circuit corpus {CORPUS} is absent on this machine"),
+]
+
+
+@pytest.mark.parametrize("circuit", ["Norisring", "Oschersleben"])
+def test_a_public_circuit_fits_and_solves_with_the_defaults(circuit, tmp_path, capsys):
+    track = tmp_path / f"{circuit}.yaml"
+    assert main(["fit-track", str(CORPUS / f"{circuit}.csv"), "--out", str(track), "--quiet"]) == 0
+    fit = json.loads((tmp_path / f"{circuit}_fit_report.json").read_text())
+    assert fit["ipopt"]["success"]
+    scenario = tmp_path / "scenario.yaml"
+    scenario.write_text(
+        f"schema_version: 1\nname: {circuit}\ncar: {ROOT / 'cars' / 'nascar_cup.yaml'}\ntrack: {track.name}\n"
+        "direction: forward\nsurface: flat\n"
+    )
+    code = main(["solve", str(scenario), "--out", str(tmp_path / "out")])
+    text = capsys.readouterr().out
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert code == 0 and summary["converged"], text[-2000:]
+    assert summary["sliding"] == [] and summary["warnings"] == []
+    assert "solver settings from the track" in text and "intervals" in text
+    mean_speed = fit["length_m"] / summary["lap_time_s"]
+    assert 35.0 < mean_speed < 60.0
+    assert summary["lap_time_s"] < summary["qss_lap_time_s"]
