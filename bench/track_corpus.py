@@ -29,7 +29,7 @@ import os
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -159,11 +159,12 @@ def main() -> int:
         return done
 
     with ThreadPoolExecutor(max_workers=args.workers) as pool:  # each job is subprocesses: threads suffice
-        for done in pool.map(one, files):
-            for row in done:
+        for job in as_completed([pool.submit(one, f) for f in files]):  # a row as soon as its circuit is done
+            for row in job.result():
                 rows.append(row)
                 print(fmt(row), flush=True)
             (args.out / "corpus.json").write_text(json.dumps(rows, indent=1, default=str) + "\n")
+    rows.sort(key=lambda r: (r["circuit"], r["dir"]))
     solved = [r for r in rows if r.get("converged")]
     fitted_n = len({r["circuit"] for r in rows if r.get("fit_ok")})
     clean = [r for r in solved if not r.get("slides")]

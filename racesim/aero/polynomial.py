@@ -130,9 +130,9 @@ class PolynomialAeroParams:
 
     extrapolation: float = quantity(
         "-",
-        "how far beyond the fitted data range the map follows its polynomial, as a fraction of the range's "
-        "half-width: each normalised input levels off smoothly (C2) at most this far outside [-1, 1], so the "
-        "map never extrapolates a polynomial far from its data (inf: the raw polynomial everywhere)",
+        "how far beyond the fitted side-slip range the map follows its polynomial, as a fraction of the range's "
+        "half-width: the normalised side-slip levels off smoothly (C2) at most this far outside [-1, 1], so the "
+        "map never extrapolates its side force far from its data (inf: the raw polynomial everywhere)",
         default=0.25,
         lower=0.0,
         lower_open=True,
@@ -172,10 +172,15 @@ class PolynomialAero(Aero):
         return [(x[i] - p.input_offset[i]) / p.input_scale[i] for i in range(4)]
 
     def coefficients(self, front_ride_height: Any, rear_ride_height: Any, roll: Any, sideslip: Any) -> AeroCoefficients:
-        """(A1)-(A6) at the normalised inputs, each levelled off beyond the data range (``extrapolation``)."""
+        """(A1)-(A6) at the normalised inputs, the side-slip levelled off beyond its data range (``extrapolation``).
+
+        Only the side-slip: the ride heights have the splitter constraint in the lap problem and follow the
+        loads in the simulator, whose Newton iterations on the loads lost convergence in a slide when the
+        ride-height inputs levelled off too (tests/sim/test_sim.py).
+        """
         p = self.params
         z = self.normalised_inputs(front_ride_height, rear_ride_height, roll, sideslip)
-        terms = monomials([level_off(zi, p.extrapolation) for zi in z])
+        terms = monomials([*z[:3], level_off(z[3], p.extrapolation)])
         values = {}
         for name in COEFFICIENTS:
             c = getattr(p, name)

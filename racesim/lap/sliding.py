@@ -54,6 +54,35 @@ def sliding_spans(model: Any, sol: Any, limit: float) -> list[SlideSpan]:
     return sorted(spans, key=lambda span: (span.s_start, span.corner))
 
 
+#: steering reversals (m) either side of a slide that count toward sawing, and the smallest swing (rad)
+SAW_WINDOW = 30.0
+SAW_SWING = 0.05
+
+
+def saws(sol: Any, span: SlideSpan) -> bool:
+    """Whether the steering saws from side to side around ``span``: at least two reversals of the steer angle,
+    each after a swing of at least ``SAW_SWING``, within ``SAW_WINDOW`` metres of it.
+
+    This is the spurious optimum's own mark (the module docstring: the steering swung by 0.17-0.40 rad
+    every 20 m). A front tyre can also run past its peak slip angle in a real optimum without it: a
+    left-side tyre of the paper's asymmetric car, loaded past its tabulated range in a right-hand
+    corner, saturates while the steer changes smoothly (Austin: 2.7x with one steer peak per corner).
+    """
+    s = np.asarray(sol.s_collocation, dtype=float)
+    near = (s >= span.s_start - SAW_WINDOW) & (s <= span.s_end + SAW_WINDOW)
+    delta = np.asarray(sol.sample(s[near], outputs=False)["delta"], dtype=float)
+    reversals, direction, anchor = 0, 0.0, delta[0] if delta.size else 0.0
+    for value in delta[1:]:
+        change = value - anchor
+        if abs(change) >= SAW_SWING:
+            if direction and np.sign(change) != direction:
+                reversals += 1
+            direction, anchor = float(np.sign(change)), value
+        elif direction and np.sign(change) == direction:
+            anchor = value  # still moving the same way: follow the extreme
+    return reversals >= 2
+
+
 def describe(spans: list[SlideSpan], limit: float, most: int = 4) -> str:
     """One line for the CLI and ``summary.json``."""
     listed = "; ".join(span.describe() for span in spans[:most])

@@ -28,7 +28,7 @@ from racesim.csvio import format_csv, read_csv
 from racesim.errors import ConfigError, SolveError
 from racesim.lap import track_defaults
 from racesim.lap.sliding import describe as describe_sliding
-from racesim.lap.sliding import sliding_spans
+from racesim.lap.sliding import saws, sliding_spans
 from racesim.loading import check_keys
 from racesim.model import CarOnTrack
 from racesim.ocp import InitialGuess, Radau
@@ -134,9 +134,9 @@ class SolverOptions:
     slide_limit: float = _option(
         2.0,
         "warn when a converged solution runs a front tyre beyond this multiple of the slip angle of its "
-        "pure-slip lateral-force peak at any collocation point (racesim.lap.sliding): the mark of a spurious "
-        "local optimum with sawing steering (rear tyres beyond it are listed as `rear_sliding`, a note: "
-        "oversteer can be optimal); 0 turns the check off",
+        "pure-slip lateral-force peak at any collocation point while the steering saws (racesim.lap.sliding): "
+        "the mark of a spurious local optimum (other tyres beyond it are listed as `other_sliding`, a note: "
+        "oversteer and a saturated front tyre in a steady corner can be optimal); 0 turns the check off",
         float,
         "0, or a number >= 1",
     )
@@ -400,52 +400,66 @@ def write_table(path: Path, table: dict[str, np.ndarray], comments: list[str]) -
     atomic_write_text(path, format_csv(header, data, comments))
 
 
-#: the steered axle, whose tyres sliding past their peak mark the spurious sawing-steering optimum
-#: (racesim.lap.sliding). The rear tyres may run past theirs in a real optimum of this model: trail-braking
-#: into a road course's hairpins and counter-steered through its chicanes, the Perantoni tyre keeps
-#: nearly 90 % of its peak side force at three times its peak slip angle and the locked differential
-#: resists turning in (Spielberg: rear slip angles of 0.13-0.18 rad with the front tyres below 1.1x).
+#: the second solve of a slide retry stops after this multiple of the first one's iterations (at least
+#: RETRY_MIN_ITER): it only has to find a better optimum than the first, and a start that has not found
+#: one by then is crawling (Austin: the 4 m guess sat at a dual infeasibility of 1e9 after 260 iterations
+#: where the first solve had converged in 427)
+RETRY_ITER_FACTOR, RETRY_MIN_ITER = 1.5, 300
+#: the steered axle, whose tyres sliding past their peak while the steering saws mark the spurious
+#: optimum (racesim.lap.sliding). Other slides can belong to a real optimum of this model: the rear tyres
+#: trail-braking into a road course's hairpins and counter-steered through its chicanes (the Perantoni tyre
+#: keeps nearly 90 % of its peak side force at three times its peak slip angle, and the locked differential
+#: resists turning in; Spielberg: rear slip angles of 0.13-0.18 rad with the front tyres below 1.1x), and
+#: a front tyre loaded past its tabulated range in a steady corner, with the steer changing smoothly.
 STEERED = ("fr", "fl")
 
 
 def slide_spans(model: CarOnTrack, sol: Any, opts: SolverOptions) -> tuple[list[Any], list[Any]]:
-    """The slides past ``opts.slide_limit`` in a converged ``sol``: those of the steered axle (the mark of a
-    spurious optimum) and the others (none when the check is off)."""
+    """The slides past ``opts.slide_limit`` in a converged ``sol``: those with the spurious optimum's mark (a
+    steered-axle tyre while the steering saws) and the others (none when the check is off)."""
     spans = sliding_spans(model, sol, opts.slide_limit) if opts.slide_limit and sol.converged else []
-    return [x for x in spans if x.corner in STEERED], [x for x in spans if x.corner not in STEERED]
+    marked = [x for x in spans if x.corner in STEERED and saws(sol, x)]
+    return marked, [x for x in spans if x not in marked]
 
 
 def slides(model: CarOnTrack, sol: Any, opts: SolverOptions) -> list[Any]:
-    """The steered axle's slides past ``opts.slide_limit`` in a converged ``sol`` (:func:`slide_spans`)."""
+    """The slides that mark a spurious optimum in a converged ``sol`` (:func:`slide_spans`)."""
     return slide_spans(model, sol, opts)[0]
 
 
 def _solve_again(
-    model: CarOnTrack, backend: Any, sol: Any, spans: list[Any], opts: SolverOptions, progress: Any
-) -> tuple[Any, list[Any], dict[str, Any]]:
+    model: CarOnTrack, backend: Any, sol: Any, spans: tuple[list[Any], list[Any]], opts: SolverOptions, progress: Any
+) -> tuple[Any, list[Any], list[Any], dict[str, Any]]:
     """One more cold solve from a quasi-steady guess at finer stations; the better converged solution is kept.
 
-    Returns the kept solution, its slides and a record for ``summary.json``. An interruption (SIGINT
+    ``spans`` are ``sol``'s (:func:`slide_spans`). Returns the kept solution, its marked and other slides
+    and a record for ``summary.json``. An interruption (SIGINT
     while guessing, or an interrupted second solve) keeps the first solution and says so in the record.
     """
+    spans, others = spans
     step = min(opts.qss_step / 2, 10.0)
     progress(f"{describe_sliding(spans, opts.slide_limit)}; solving again from a guess at {step:g} m stations")
+    limit = max(RETRY_MIN_ITER, int(RETRY_ITER_FACTOR * sol.iterations))
+    saved = dict(backend.options)
+    backend.options["ipopt.max_iter"] = min(int(saved.get("ipopt.max_iter", limit)), limit)
     try:
         guess, qss = guess_from_qss(model, step, opts.guess_line)
-        progress(f"quasi-steady lap {qss.lap_time_s:.3f} s")
+        progress(f"quasi-steady lap {qss.lap_time_s:.3f} s; the second solve has at most {limit} iterations")
         again = backend.solve(guess)
     except KeyboardInterrupt:
         again = None
+    finally:
+        backend.options = saved
     record: dict[str, Any] = {"qss_step": step, "first_J": float(sol.J)}
     if again is None or again.incomplete:
         progress("second solve interrupted: the first solution is kept")
-        return sol, spans, {**record, "interrupted": True, "kept": "first"}
+        return sol, spans, others, {**record, "interrupted": True, "kept": "first"}
     kept = bool(again.converged and again.J < sol.J)
     record.update(second_J=float(again.J), second_converged=bool(again.converged), kept="second" if kept else "first")
     progress(f"second solve: J {again.J:.4f} against {sol.J:.4f}: the {record['kept']} is kept")
     if kept:
-        return again, slides(model, again, opts), record
-    return sol, spans, record
+        return again, *slide_spans(model, again, opts), record
+    return sol, spans, others, record
 
 
 def solve_scenario(
@@ -509,12 +523,10 @@ def solve_scenario(
     spans, rear = slide_spans(model, sol, opts)
     retry = None
     if spans and warm_start is None and opts.slide_retry:
-        sol, spans, retry = _solve_again(model, backend, sol, spans, opts, progress)
-        if retry.get("kept") == "second":
-            rear = slide_spans(model, sol, opts)[1]
+        sol, spans, rear, retry = _solve_again(model, backend, sol, (spans, rear), opts, progress)
     if rear:
-        progress(f"note: rear {describe_sliding(rear, opts.slide_limit)} (oversteer under braking or power, "
-                 "not the sawing-steering mark of a spurious optimum)")  # fmt: skip
+        progress(f"note: {describe_sliding(rear, opts.slide_limit)} with no sawing steering (oversteer under "
+                 "braking or power, a saturated front tyre: not the mark of a spurious optimum)")  # fmt: skip
     warnings = []
     if spans:
         warnings.append(
@@ -549,7 +561,7 @@ def solve_scenario(
         "settings": {"qss_step_m": opts.qss_step, "guess_line": opts.guess_line, "chosen": chosen.note or None},
         "warnings": warnings,
         "sliding": [attrs.asdict(span) for span in spans],
-        "rear_sliding": [attrs.asdict(span) for span in rear],
+        "other_sliding": [attrs.asdict(span) for span in rear],
         "slide_retry": retry,
         "paper_table_1_s": {"measured": 30.60, "industrial": 29.78, "optimal_flat": 30.48, "optimal_curved": 30.63},
     }

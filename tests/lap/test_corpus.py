@@ -1,12 +1,15 @@
 """Public circuits nobody here wrote, fitted and solved as a new user would: default car, default settings.
 
 Two circuits of the TUM racetrack database in ``../shared/data/tracks`` (plan view, 5 m stations):
-Norisring (2.3 km street circuit, two hairpins) and Oschersleben (3.7 km). Each is fitted with
-``racesim fit-track`` (format detected, step from the survey) and solved flat with ``racesim solve``
-and nothing but the car and the track in the scenario, so every solver setting is its track-derived
-default. The lap must converge from the cold start without a slide warning, at a mean speed a 410 kW,
-1.55 t car can hold on a road course (35-60 m/s), and faster than the quasi-steady lap on its guess
-line. ``bench/track_corpus.py`` runs all 24 circuits.
+Brands Hatch (3.9 km GP road course) and the Indianapolis oval (4.0 km, its banking not in the file).
+Each is fitted with ``racesim fit-track`` (format detected, step from the survey) and solved flat with
+``racesim solve --intervals 100`` (a coarse uniform mesh, to keep the test to about a minute a circuit)
+and nothing else but the car and the track in the scenario, so every other solver setting is its
+track-derived default. The lap must converge from the cold start without a slide warning, faster than
+the quasi-steady lap on its guess line, at a mean speed a 410 kW, 1.55 t car can hold there: 35-60 m/s
+on the road course; on the flat oval between the apex speed of its 250 m turns unbanked (about 40 m/s)
+and the drag-limited top speed (about 95 m/s). ``bench/track_corpus.py`` runs all 24 circuits with
+the default (graded) mesh.
 """
 
 from __future__ import annotations
@@ -27,8 +30,8 @@ pytestmark = [
 ]
 
 
-@pytest.mark.parametrize("circuit", ["Norisring", "Oschersleben"])
-def test_a_public_circuit_fits_and_solves_with_the_defaults(circuit, tmp_path, capsys):
+@pytest.mark.parametrize(("circuit", "speeds"), [("BrandsHatch", (35.0, 60.0)), ("IMS", (40.0, 95.0))])
+def test_a_public_circuit_fits_and_solves_with_the_defaults(circuit, speeds, tmp_path, capsys):
     track = tmp_path / f"{circuit}.yaml"
     assert main(["fit-track", str(CORPUS / f"{circuit}.csv"), "--out", str(track), "--quiet"]) == 0
     fit = json.loads((tmp_path / f"{circuit}_fit_report.json").read_text())
@@ -38,12 +41,12 @@ def test_a_public_circuit_fits_and_solves_with_the_defaults(circuit, tmp_path, c
         f"schema_version: 1\nname: {circuit}\ncar: {ROOT / 'cars' / 'nascar_cup.yaml'}\ntrack: {track.name}\n"
         "direction: forward\nsurface: flat\n"
     )
-    code = main(["solve", str(scenario), "--out", str(tmp_path / "out")])
+    code = main(["solve", str(scenario), "--out", str(tmp_path / "out"), "--intervals", "100"])
     text = capsys.readouterr().out
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert code == 0 and summary["converged"], text[-2000:]
     assert summary["sliding"] == [] and summary["warnings"] == []
-    assert "solver settings from the track" in text and "intervals" in text
+    assert "solver settings from the track" in text and "guess stations every" in text
     mean_speed = fit["length_m"] / summary["lap_time_s"]
-    assert 35.0 < mean_speed < 60.0
+    assert speeds[0] < mean_speed < speeds[1]
     assert summary["lap_time_s"] < summary["qss_lap_time_s"]

@@ -102,6 +102,7 @@ def retried(tmp_path_factory):
     lines: list[str] = []
     mp = pytest.MonkeyPatch()
     mp.setattr(solve, "sliding_spans", fake_spans)
+    mp.setattr(solve, "saws", lambda sol, span: True)  # the reported slides carry the spurious optimum's mark
     mp.setattr(solve, "guess_from_qss", quick_guess)
     try:
         opts = solve.SolverOptions(intervals=20, qss_step=60.0, coarse_intervals=0, output_step=5.0)
@@ -138,6 +139,7 @@ def test_no_retry_when_warm_started_or_turned_off(tmp_path, monkeypatch, retried
 
     first = retried[0]
     monkeypatch.setattr(solve, "sliding_spans", lambda model, sol, limit: [sliding.SlideSpan("fl", 5.0, 9.0, 4.0)])
+    monkeypatch.setattr(solve, "saws", lambda sol, span: True)
     opts = solve.SolverOptions(intervals=20, qss_step=60.0, coarse_intervals=0, output_step=5.0,
                                slide_retry=how != "retry off")  # fmt: skip
     warm = _written(first, tmp_path / "warm") if how == "warm start" else None
@@ -166,6 +168,7 @@ def test_an_interrupted_retry_keeps_the_first_solution_and_says_so(tmp_path, mon
         return real_guess(model, step, line)
 
     monkeypatch.setattr(solve, "sliding_spans", lambda model, sol, limit: [sliding.SlideSpan("fr", 1.0, 2.0, 3.0)])
+    monkeypatch.setattr(solve, "saws", lambda sol, span: True)
     monkeypatch.setattr(solve, "guess_from_qss", guess_then_interrupt)
     lines: list[str] = []
     opts = solve.SolverOptions(intervals=20, qss_step=60.0, coarse_intervals=0, output_step=5.0)
@@ -176,3 +179,25 @@ def test_an_interrupted_retry_keeps_the_first_solution_and_says_so(tmp_path, mon
                                           "kept": "first"}  # fmt: skip
     assert "second solve interrupted: the first solution is kept" in lines
     assert (tmp_path / "solution.csv").is_file() and (tmp_path / "summary.json").is_file()
+
+
+class _Steer:
+    """A solution stand-in whose steer angle along s is a given function."""
+
+    def __init__(self, delta):
+        self.s_collocation = np.arange(0.0, 1000.0, 2.0)
+        self.delta = delta
+
+    def sample(self, s, outputs=True):
+        return {"delta": self.delta(np.asarray(s))}
+
+
+def test_sawing_steering_is_told_from_a_smooth_corner():
+    span = sliding.SlideSpan("fl", 400.0, 460.0, 2.7)
+    sawing = _Steer(lambda s: 0.2 * np.sin(2 * np.pi * s / 20.0))  # +-0.2 rad every 20 m (sliding's docstring)
+    corner = _Steer(lambda s: 0.08 * np.exp(-(((s - 430.0) / 25.0) ** 2)))  # one steer peak through the corner
+    chicane = _Steer(lambda s: 0.08 * np.sin(2 * np.pi * (s - 400.0) / 120.0))  # left, right: one reversal
+    assert sliding.saws(sawing, span)
+    assert not sliding.saws(corner, span) and not sliding.saws(chicane, span)
+    tiny = _Steer(lambda s: 0.01 * np.sin(2 * np.pi * s / 20.0))  # below the swing that counts
+    assert not sliding.saws(tiny, span)

@@ -56,9 +56,9 @@ def test_refinement_and_jit_options_reach_the_backend():
     backend = make_backend(model, opts, progress=lambda line: None)
     assert backend.jit is True
     assert backend.refinement.max_passes == 3 and backend.refinement.tol == 1e-4
-    assert make_backend(model, SolverOptions(intervals=8), progress=lambda line: None).jit is False
-    assert backend.coarse_intervals == SolverOptions().coarse_intervals == (60, 120)
-    assert backend.continuation_meshes() == []  # both levels are not below the 8 intervals
+    assert make_backend(model, SolverOptions(intervals=8), progress=lambda line: None).jit is False  # 24 points
+    assert SolverOptions().coarse_intervals is None  # auto: no continuation (racesim.lap.track_defaults)
+    assert backend.continuation_meshes() == []
     for value, levels in ((0, ()), (40, (40,)), ([40, 80], (40, 80))):
         opts = solver_options({"intervals": 100, "coarse_intervals": value}, "s.yaml", "solver")
         backend = make_backend(model, opts, progress=lambda line: None)
@@ -66,7 +66,7 @@ def test_refinement_and_jit_options_reach_the_backend():
         assert [m.intervals for m in backend.continuation_meshes()] == list(levels)
 
 
-@pytest.mark.parametrize("value", [[60.5], [60, 30], [True], "60", [0, 60], {60: 1}, b"<x", None])
+@pytest.mark.parametrize("value", [[60.5], [60, 30], [True], "60", [0, 60], {60: 1}, b"<x"])  # None is auto
 def test_continuation_levels_in_python_are_checked_too(value):
     with pytest.raises(ValueError, match="coarse_intervals"):
         SolverOptions(coarse_intervals=value)

@@ -182,7 +182,9 @@ def test_registry_and_second_backend() -> None:
     lines: list[str] = []
     sol = cls(lq_problem(L, A, R, dae=True), transcription=Radau(6, 16), progress=lines.append).solve()
     _check_lq(sol)
-    assert sol.backend == "sqp_qrqp" and len(lines) == sol.iterations + 1
+    iteration_lines = [line for line in lines if not line.startswith("-- ")]  # not the pass header
+    assert lines[0].startswith("-- solve: 16 intervals (96 points)")
+    assert sol.backend == "sqp_qrqp" and len(iteration_lines) == sol.iterations + 1
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="compiling needs a C compiler")
