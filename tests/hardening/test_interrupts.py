@@ -74,7 +74,7 @@ def runs(tmp_path_factory):
         if command == "simulate":
             args, ready = ["simulate", str(SCENARIO), "--laps", "30"], "  t = "
         else:
-            args, ready = ["qss", str(SCENARIO)], "QSS lap:"
+            args, ready = ["qss", str(SCENARIO), "--step", "4"], "QSS lap:"  # 4 m: long enough to be interrupted
         started[(command, name)] = (Run([*args, "--out", str(out), "--force"], ready), getattr(signal, name), out)
     results = {}
     for key, (run, sig, out) in started.items():
