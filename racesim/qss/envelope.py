@@ -62,7 +62,9 @@ class SteadyStates:
         self.n = n
         self.q = model.local_data(self.s)
         L = model.surface.length
-        omega_z = self.q[list(model.local_names).index("Omega_z")]
+        #: the centre line's curvature at the stations, rad/m
+        self.omega_z = self.q[list(model.local_names).index("Omega_z")]
+        omega_z = self.omega_z
         #: slope of the line n' and the rate chi' of its heading relative to the centre line (flat-ribbon
         #: kinematics, chi = atan(n' / (1 - n Omega_z))), per metre, by periodic central differences
         self.dn_ds = _periodic_rate(n, self.s, L)
@@ -134,8 +136,7 @@ class SteadyStates:
         if braking:  # start on the braking side of the brake-balance constraint
             w[_FREE.index("kappa_fr")] = w[_FREE.index("kappa_fl")] = -0.02
         # kinematic steady cornering: yaw rate following the centre-line curvature, Ackermann steer
-        omega_z = self.q[list(self.model.local_names).index("Omega_z"), i]
-        w[_FREE.index("omega_z")] = speed * omega_z
+        w[_FREE.index("omega_z")] = speed * self.omega_z[i]
         w[_FREE.index("delta")] = self.kinematic_steer(i)
         return w
 
@@ -156,7 +157,7 @@ class SteadyStates:
     def kinematic_steer(self, i: int) -> float:
         """Ackermann steer (rad) of station ``i``: wheelbase times the centre line's curvature."""
         ch = self.model.car.chassis
-        return float((ch.a + ch.b) * self.q[list(self.model.local_names).index("Omega_z"), i])
+        return float((ch.a + ch.b) * self.omega_z[i])
 
     def _steer_bounds(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Bounds of the unknowns at station ``i``: the variables' own, the steer within ``STEER_WINDOW``."""
