@@ -1,12 +1,13 @@
 # racesim: two commands on a fresh machine.
 #   make demo   creates .venv, installs racesim, runs the default Darlington scenario into out/
 #   make test   the full test suite, plus ruff check and ruff format --check
+#   make test-fast  the fast lane: no solves, no simulations (under 2 minutes)
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test install lint format clean
+.PHONY: demo test test-fast install lint format clean
 
 $(STAMP): pyproject.toml plugins/racesim-brush-tyre/pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -24,6 +25,9 @@ test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest -q -p no:cacheprovider
+
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -p no:cacheprovider -m "not solve and not slow"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -17,6 +17,8 @@ to ``OUT/corpus.json`` and a markdown table to ``OUT/corpus.md``.
     .venv/bin/python bench/track_corpus.py --reverse                # forward and reverse
     .venv/bin/python bench/track_corpus.py --only Spa,Norisring --out out/corpus_some
     .venv/bin/python bench/track_corpus.py --workers 2               # robustness sweep, not timings
+    .venv/bin/python bench/track_corpus.py --reverse-only --from-end --out out/corpus_rev  # beside a forward run
+    .venv/bin/python bench/track_corpus.py --collect out/corpus out/corpus_rev --out out/corpus_all
 
 Run it with nothing else on the machine: the solve times are wall-clock times.
 """
@@ -26,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -38,11 +41,27 @@ COLUMNS = ("circuit", "dir", "length_m", "fit_s", "fit_rms_cm", "solve_s", "iter
            "lap_s", "mean_mps", "converged", "slides")  # fmt: skip
 
 
-def run(cmd: list[str], log: Path) -> tuple[int, float]:
-    """Run ``cmd`` with its output in ``log``; return the exit code and the wall time, s."""
+TIMEOUT_S = None  # set from --timeout: a solve still running then is interrupted (it keeps its last iterate)
+
+
+def run(cmd: list[str], log: Path, timeout: float | None = None) -> tuple[int, float]:
+    """Run ``cmd`` with its output in ``log``; return the exit code and the wall time, s.
+
+    After ``timeout`` seconds the command gets SIGINT (racesim then writes what it has and exits 130)
+    and, 30 s later, SIGKILL.
+    """
     t0 = time.perf_counter()
     with log.open("w") as fh:
-        code = subprocess.run(cmd, stdout=fh, stderr=subprocess.STDOUT, check=False).returncode
+        proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT)
+        try:
+            code = proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGINT)
+            try:
+                code = proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                code = proc.wait()
     return code, time.perf_counter() - t0
 
 
@@ -69,9 +88,11 @@ def solve(name: str, track: Path, folder: Path, direction: str) -> dict:
     )
     out = folder / ("flat" if direction == "forward" else f"flat_{direction}")
     code, wall = run(
-        [*RACESIM, "solve", str(scenario), "--out", str(out), "--force"], folder / f"solve_{direction}.log"
+        [*RACESIM, "solve", str(scenario), "--out", str(out), "--force"],
+        folder / f"solve_{direction}.log",
+        timeout=TIMEOUT_S,
     )
-    row = {"solve_s": wall, "exit": code}
+    row = {"solve_s": wall, "exit": code, "timed_out": code == 130}
     summary = out / "summary.json"
     if summary.exists():
         s = json.loads(summary.read_text())
@@ -122,6 +143,8 @@ def main() -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "corpus")
     ap.add_argument("--only", help="comma-separated circuit names (file stems)")
     ap.add_argument("--reverse", action="store_true", help="also solve every circuit in the reverse direction")
+    ap.add_argument("--reverse-only", action="store_true", help="solve every circuit in the reverse direction only")
+    ap.add_argument("--from-end", action="store_true", help="take the circuits in reverse alphabetical order")
     ap.add_argument(
         "--workers",
         type=int,
@@ -129,7 +152,14 @@ def main() -> int:
         help="circuits at a time (default 1; with more, each solve has one BLAS thread and the times are not "
         "a quiet machine's)",
     )
+    ap.add_argument("--timeout", type=float, default=900.0, help="seconds before a solve is interrupted (default 900)")
+    ap.add_argument("--collect", type=Path, nargs="+", metavar="FOLDER",
+                    help="solve nothing: one table from the corpus.json of earlier runs, into --out")  # fmt: skip
     args = ap.parse_args()
+    if args.collect:
+        return collect(args.collect, args.out)
+    global TIMEOUT_S
+    TIMEOUT_S = args.timeout
     files = sorted(args.tracks.glob("*.csv"))
     if args.only:
         wanted = set(args.only.split(","))
@@ -141,7 +171,9 @@ def main() -> int:
     if args.workers > 1:
         os.environ["OPENBLAS_NUM_THREADS"] = "1"  # the subprocesses inherit it
     print(HEADER, flush=True)
-    directions = ("forward", "reverse") if args.reverse else ("forward",)
+    directions = ("reverse",) if args.reverse_only else ("forward", "reverse") if args.reverse else ("forward",)
+    if args.from_end:
+        files = files[::-1]
     rows: list[dict] = []
 
     def one(csv: Path) -> list[dict]:
@@ -164,20 +196,35 @@ def main() -> int:
                 rows.append(row)
                 print(fmt(row), flush=True)
             (args.out / "corpus.json").write_text(json.dumps(rows, indent=1, default=str) + "\n")
+    return report(rows, len(files), args.out)
+
+
+def report(rows: list[dict], n_files: int, out: Path) -> int:
+    """Print the totals of ``rows`` and write ``out/corpus.md``; 0 when every solve converged cleanly."""
     rows.sort(key=lambda r: (r["circuit"], r["dir"]))
     solved = [r for r in rows if r.get("converged")]
     fitted_n = len({r["circuit"] for r in rows if r.get("fit_ok")})
     clean = [r for r in solved if not r.get("slides")]
     print(
-        f"totals: {fitted_n}/{len(files)} fitted; {len(solved)}/{len(rows)} solves converged, {len(clean)} without "
+        f"totals: {fitted_n}/{n_files} fitted; {len(solved)}/{len(rows)} solves converged, {len(clean)} without "
         f"slide warnings; fit {sum(r.get('fit_s', 0) for r in rows):.0f} s, solve "
         f"{sum(r.get('solve_s', 0) for r in rows):.0f} s in all"
     )
     if solved:
         speeds = [r["mean_mps"] for r in solved]
         print(f"mean speed {min(speeds):.1f}-{max(speeds):.1f} m/s over the converged laps")
-    (args.out / "corpus.md").write_text(markdown(rows))
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "corpus.md").write_text(markdown(rows))
     return 0 if len(clean) == len(rows) else 1
+
+
+def collect(folders: list[Path], out: Path) -> int:
+    """``--collect``: one table from the ``corpus.json`` of earlier runs (e.g. forward and reverse run apart)."""
+    rows = [row for folder in folders for row in json.loads((folder / "corpus.json").read_text())]
+    print(HEADER)
+    for row in sorted(rows, key=lambda r: (r["circuit"], r["dir"])):
+        print(fmt(row))
+    return report(rows, len({r["circuit"] for r in rows}), out)
 
 
 if __name__ == "__main__":

@@ -36,3 +36,38 @@ def _hypothesis_profile() -> None:
 
 
 _hypothesis_profile()
+
+
+#: test modules that run optimal-control solves, simulations, sweeps or whole commands that do: the
+#: fast lane (``make test-fast``) leaves them out; ``make test`` (what CI runs) runs everything
+SOLVE_MODULES = frozenset(
+    {
+        "tests/examples/test_backend_plugin.py",
+        "tests/examples/test_examples.py",
+        "tests/fitting/test_fitted_lap.py",
+        "tests/hardening/test_interrupt_setup.py",
+        "tests/hardening/test_interrupt_solve.py",
+        "tests/hardening/test_interrupts.py",
+        "tests/lap/test_camber_line.py",
+        "tests/lap/test_corpus.py",
+        "tests/lap/test_sliding.py",
+        "tests/lap/test_solve_cli.py",
+        "tests/model/test_qss.py",
+        "tests/model/test_qss_cli.py",
+        "tests/ocp/test_casadi_lgr.py",
+        "tests/ocp/test_duals.py",
+        "tests/ocp/test_refine.py",
+        "tests/recording/test_view.py",
+        "tests/report/test_report.py",
+        "tests/sim/test_replay_optimal.py",
+        "tests/sim/test_sim.py",
+        "tests/sweep/test_sweep_run.py",
+    }
+)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark every test of :data:`SOLVE_MODULES` ``solve`` (``-m "not solve"`` is the fast lane)."""
+    for item in items:
+        if Path(item.fspath).resolve().relative_to(ROOT).as_posix() in SOLVE_MODULES:
+            item.add_marker(pytest.mark.solve)

@@ -57,6 +57,13 @@ from racesim.model import layout
 from racesim.ocp.problem import LapProblem
 from racesim.variables import VariableSet
 
+#: the rows ``dx/dt = y`` of the lap problem, in the order a guess fills them (``LapProblem.rate_chains``)
+RATE_CHAINS = (
+    ("delta", "delta_rate"),
+    ("delta_rate", "delta_acc"),
+    *((f"kappa_{c}", f"kappa_rate_{c}") for c in CORNERS),
+)
+
 
 class CarOnTrack:
     """The assembled model. ``car`` supplies the components, ``surface`` the road."""
@@ -396,6 +403,8 @@ class CarOnTrack:
             parameters=self.parameters,
             residual_nominal=self.residual_nominal,
             non_periodic={"t": 0.0},
+            rate_chains=RATE_CHAINS,
+            time_state="t",
             outputs=self.outputs_q_fn,
             output_names=self.output_names,
         )

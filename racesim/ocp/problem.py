@@ -54,6 +54,12 @@ class LapProblem:
     output_names: tuple[str, ...] = ()
     #: scale of the cost J (the NLP minimises J / cost_nominal; e.g. a reference lap time)
     cost_nominal: float = 1.0
+    #: ``(x, y)`` pairs whose residual row is ``dx/dt = y`` (``y`` a state or a control), in the order a
+    #: guess can fill them (``y`` of one pair may be the ``x`` of a later one)
+    rate_chains: tuple[tuple[str, str], ...] = ()
+    #: the time state ``t`` (s), ``dt/ds = 1 / s_dot``: with it, a cold guess gives each chain's ``y`` the
+    #: collocated time derivative of its ``x`` (:func:`racesim.ocp.guess.guess_on_mesh`)
+    time_state: str | None = None
 
     @property
     def nx(self) -> int:

@@ -38,7 +38,25 @@ STEER_WINDOW = 0.2
 #: same multiple the lap solve's slide check warns at, racesim.lap.sliding): beyond it the station NLPs
 #: find sliding states (rear slip ratio -0.3, six times its peak, as the "largest deceleration")
 SLIP_LIMIT = 2.0
-_PATH = ["power", "differential", "brake_balance", "front_right_brake_only", "front_left_brake_only"]
+#: iteration cap of an acceleration solve's first try under every row (``SteadyStates._solver``)
+FIRST_TRY_MAX_ITER = 40
+#: path constraints a steady state at a given lateral position leaves out: the track edges (the line is
+#: inside them); every other path constraint of the model holds at each station (power, differential,
+#: brake balance, brake-only fronts, the splitter clearance of the aero map, any component's own)
+_EDGE_PREFIX = "track_"
+
+
+#: the path constraints the apex-speed solves impose: the powertrain's. The others (the splitter
+#: clearance) hold in the acceleration and braking solves only. At an apex the car coasts, and there
+#: the clearance made spurious dips: on Darlington's banking transition (s = 1289 m, a 469 m radius)
+#: the apex speed with it was 33.8 m/s from every start, 93.1 m/s without it, while the lap optimum
+#: passes at 60-65 m/s with the clearance held.
+APEX_CONSTRAINTS = ("power", "differential", "brake_balance", "front_right_brake_only", "front_left_brake_only")
+
+
+def station_constraints(path_names: tuple[str, ...] | list[str]) -> list[str]:
+    """The path constraints a steady-state station solve imposes (all but the track edges)."""
+    return [name for name in path_names if not name.startswith(_EDGE_PREFIX)]
 
 
 def _periodic_rate(values: np.ndarray, s: np.ndarray, length: float) -> np.ndarray:
@@ -109,7 +127,12 @@ class SteadyStates:
         scale = m.residual_nominal[rows]
         res = ca.vertcat(*[r[i] / scale[j] for j, i in enumerate(rows)])
         g_all = m.path_fn(X, Z, U, q, p)
-        prow = [m.path_names.index(k) for k in _PATH]
+        imposed = station_constraints(m.path_names)
+        prow = [m.path_names.index(k) for k in imposed]
+        #: rows of ``g`` the apex solves leave free (``APEX_CONSTRAINTS``)
+        self.apex_free = np.array([k not in APEX_CONSTRAINTS for k in imposed] + [False] * 4)
+        #: stations whose acceleration or braking solve held only the powertrain's rows (``solve_station``)
+        self.relaxed: set[int] = set()
         alpha_limit = self.slip_limits()["alpha"]
         alpha = [out[m.output_names.index(f"alpha_{c}")] / alpha_limit[c] for c in CORNERS]
         g = ca.vertcat(*[g_all[i] / m.path_nominal[i] for i in prow], *alpha)
@@ -170,8 +193,11 @@ class SteadyStates:
         lo[k], hi[k] = max(lo[k], kin - STEER_WINDOW), min(hi[k], kin + STEER_WINDOW)
         return lo, hi
 
-    def _solver(self, free_speed: bool) -> Any:
-        key = "apex" if free_speed else "accel"
+    def _solver(self, free_speed: bool, first_try: bool = False) -> Any:
+        """The station NLP solver; ``first_try``: the acceleration solve under every row, with at most
+        ``FIRST_TRY_MAX_ITER`` iterations (a solve that has no steady state under the clearance
+        otherwise spent up to 150 iterations proving it before the relaxed solve)."""
+        key = "apex" if free_speed else "accel_first" if first_try else "accel"
         if key in self._solvers:
             return self._solvers[key]
         wn = ca.SX.sym("wn", self.nw)
@@ -187,7 +213,8 @@ class SteadyStates:
             uu, ax = other, y * 10.0
         res, g, _ = self.station(w, uu, ax, n, dn, dchi, q, p)
         nlp = {"x": ca.vertcat(wn, y), "p": par, "f": -sign * y, "g": ca.vertcat(res, g)}
-        opts = {"ipopt": self.ipopt, "print_time": False, "error_on_fail": False}
+        ipopt = {**self.ipopt, "max_iter": min(int(self.ipopt.get("max_iter", 3000)), FIRST_TRY_MAX_ITER)}
+        opts = {"ipopt": ipopt if first_try else self.ipopt, "print_time": False, "error_on_fail": False}
         solver = ca.nlpsol(f"steady_{key}", "ipopt", nlp, opts)
         self._solvers[key] = solver
         return solver
@@ -228,11 +255,24 @@ class SteadyStates:
         ubx = np.concatenate([hi / self.w_nominal, [110.0 / 50.0 if free_speed else 6.0]])
         scale = 50.0 if free_speed else 10.0
         y0 = (60.0 if free_speed else 0.0) / scale if y0 is None else y0 / scale
-        lbg = np.concatenate([np.zeros(self.n_res), self.g_lower])
-        ubg = np.concatenate([np.zeros(self.n_res), self.g_upper])
-        sol = solver(x0=np.concatenate([guess / self.w_nominal, [y0]]), p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        x0 = np.concatenate([guess / self.w_nominal, [y0]])
+        g_lo, g_hi = self.g_lower.copy(), self.g_upper.copy()
+        two_tries = not free_speed and self.apex_free.any()
+        for relax in (False, True) if two_tries else (free_speed,):
+            if relax:
+                g_lo[self.apex_free], g_hi[self.apex_free] = -np.inf, np.inf
+            lbg = np.concatenate([np.zeros(self.n_res), g_lo])
+            ubg = np.concatenate([np.zeros(self.n_res), g_hi])
+            solver = self._solver(free_speed, first_try=two_tries and not relax)
+            sol = solver(x0=x0, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+            ok = bool(solver.stats()["success"])
+            if ok or relax:
+                break
+        # an acceleration or braking solve with no steady state under the rows beyond the powertrain's
+        # (Darlington's banking transitions under the splitter clearance) is solved again without them
+        if ok and relax and not free_speed:
+            self.relaxed.add(i)
         x = np.asarray(sol["x"]).ravel()
-        ok = bool(solver.stats()["success"])
         return {"w": x[: self.nw] * self.w_nominal, "y": float(x[-1]) * scale, "success": ok}
 
     def apex_sweep(self, stations: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

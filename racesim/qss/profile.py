@@ -162,9 +162,15 @@ def beside(here: Callable[[], Any], there: Callable[[], Any], parallel: bool) ->
     try:
         mine = here()
         try:
+            while not receiver.poll(0.1):  # Python calls between polls: an interruption is raised here
+                if not child.is_alive() and not receiver.poll(0):
+                    raise EOFError
             message = receiver.recv()
         except EOFError:  # the child died without an answer
             message = None
+    except BaseException:  # an interruption (SIGINT/SIGTERM): the child's half is not wanted, stop it now
+        child.kill()  # (SIGTERM would reach the signal handler it inherited, which only records it)
+        raise
     finally:
         receiver.close()
         child.join()

@@ -138,6 +138,7 @@ def test_tum_darlington_fits_back_to_its_banking_and_plan_view_widths(tmp_path, 
     assert not rep["banking"]["adverse"] and "banking falls toward the outside" not in out
 
 
+@pytest.mark.slow
 def test_reversed_banking_warns_and_the_option_flips_it(tmp_path, capsys, darlington_tum):
     path, _ = darlington_tum
     table = read_csv(path)

@@ -112,6 +112,7 @@ SUZUKA = ROOT.parent / "shared" / "data" / "tracks" / "Suzuka.csv"
 
 
 @pytest.mark.skipif(not SUZUKA.is_file(), reason="public test data ../shared/data/tracks absent")
+@pytest.mark.slow
 def test_suzuka_figure_of_eight_fits(tmp_path):
     """TUM's Suzuka (5 m plan-view stations): the lap passes over itself once, 60 deg, 2.4 km after the first pass."""
     sv = survey.read_tum(SUZUKA)

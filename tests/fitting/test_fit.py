@@ -66,6 +66,7 @@ def test_circle_fit_is_exact(tmp_path):
     assert rep["closure"]["heading_turns"] == pytest.approx(-1.0, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_reverse_fit_is_the_same_road(truth, tmp_path):
     """--reverse (Appendix 1): same length, opposite winding, the same points x_P(L - s, -n) = x_P(s, n)."""
     sv = synthetic(truth, tmp_path, generator.SurveySpec(boundary_step=4.0, cloud_density=0.03, seed=5))
@@ -112,6 +113,7 @@ def test_darlington_full_accuracy(truth, darlington_fit):
 
 
 @pytest.mark.skipif(not (DATA / "IMS.csv").is_file(), reason="public test data ../shared/data/tracks absent")
+@pytest.mark.slow
 def test_ims_tum_file(tmp_path):
     sv = survey.read_tum(DATA / "IMS.csv")
     rep = fit_survey(sv, ocp.FitOptions(step=5.0, surface="flat"), tmp_path / "ims.yaml", log=lambda s: None)
@@ -121,6 +123,7 @@ def test_ims_tum_file(tmp_path):
     assert rep["residuals"]["centre"]["rms_m"] < 0.15
 
 
+@pytest.mark.slow
 def test_bounds3d_darlington_fits_back(tmp_path, capsys):
     """The TUM 3D tools' boundary layout of a real 3D circuit, here the synthetic Darlington's flat variant
     (banked 2-25 deg, its centre line 1.5 m up and down around the lap) sampled every 4 m with 2 cm noise per coordinate,

@@ -22,6 +22,7 @@ def survey(tmp_path_factory):
     return generator.write(generator.sample(load_track(TRACK).surface("curved"), spec), folder, "dar")
 
 
+@pytest.mark.slow
 def test_sigint_during_fit_track_writes_the_last_iterate(tmp_path, survey):
     edges, cloud = survey
     out = tmp_path / "dar.yaml"

@@ -72,6 +72,7 @@ def sim_folder(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_report_existing_folder_needs_force_and_force_replaces(sim_folder, tmp_path, capsys):
     out = _old_run(tmp_path / "rep", **{"index.md": "old report", "stale_page.png": "old"})
     assert main(["report", str(sim_folder), "--out", str(out)]) == 2

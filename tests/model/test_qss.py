@@ -88,3 +88,38 @@ def test_two_process_passes_give_the_sequential_profile(car, monkeypatch):
     np.testing.assert_array_equal(both.ax, one.ax)
     assert both.lap_time_s == one.lap_time_s
     assert both.failed_stations == one.failed_stations
+
+
+def _clearance(model, ss, w, speed):
+    """The splitter clearance row of the lap problem (m above its limit) at the station-0 state ``w``."""
+    x = np.zeros(len(model.states))
+    x[model.states.index["u"]] = speed
+    for k, name in enumerate(["v", "chi", "omega_z", "delta", "kappa_fr", "kappa_fl", "kappa_rr", "kappa_rl"]):
+        x[model.states.index[name]] = w[k]
+    g = np.array(model.path_fn(x, w[8:], np.zeros(5), ss.q[:, 0], model.parameters)).ravel()
+    return g[model.path_names.index("splitter_clearance")]
+
+
+def test_hardest_braking_keeps_the_splitter_off_the_road(car, monkeypatch):
+    """The largest steady deceleration at 55 m/s respects every path constraint of the lap problem but the
+    track edges, the splitter clearance included: a guess that brakes harder than the splitter allows
+    started road-course solves hundreds of iterations from a feasible point (Norisring, Melbourne)."""
+    import racesim.qss.envelope as envelope
+
+    model = CarOnTrack(car, ring(50_000.0, 0.0, n=16))
+    assert "splitter_clearance" in envelope.station_constraints(model.path_names)
+    assert not [k for k in envelope.station_constraints(model.path_names) if k.startswith("track_")]
+    ss = SteadyStates(model, np.array([100.0]))
+    # the apex solves impose the powertrain's rows only (APEX_CONSTRAINTS), the clearance is left free
+    imposed = envelope.station_constraints(model.path_names)
+    assert [k for k, free in zip(imposed, ss.apex_free) if free] == ["splitter_clearance"]
+    braking = ss.solve_station(0, speed=55.0, maximise=False)
+    assert braking["success"] and braking["y"] < -9.0
+    assert _clearance(model, ss, braking["w"], 55.0) >= -1e-6
+    # the control: without the row, the same solve pitches the splitter through its limit
+    keep = envelope.station_constraints
+    monkeypatch.setattr(envelope, "station_constraints", lambda names: [k for k in keep(names) if "splitter" not in k])
+    free = SteadyStates(model, np.array([100.0]))
+    harder = free.solve_station(0, speed=55.0, maximise=False)
+    assert harder["success"] and harder["y"] < braking["y"]
+    assert _clearance(model, free, harder["w"], 55.0) < -1e-3

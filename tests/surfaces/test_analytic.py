@@ -163,6 +163,7 @@ def test_mirror_is_table_a1(darlington):
     np.testing.assert_allclose(mir.mirrored().local_data_grid(s), q, atol=1e-15)
 
 
+@pytest.mark.slow
 def test_paper_truncation_against_exact(darlington):
     """How far eqs. (29)-(39) are from the exact geometry on Darlington (printed, and bounded)."""
     exact = darlington.surface("curved")
