@@ -234,7 +234,6 @@ class SteadyStates:
         steady state ``w``, the result ``y`` (m/s or m/s^2) and IPOPT's success flag.
         """
         free_speed = speed is None
-        solver = self._solver(free_speed)
         if guess is None:
             guess = self._guess_station(i, 60.0 if free_speed else float(speed), braking=not maximise)
         par = np.concatenate(
