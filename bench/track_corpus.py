@@ -68,7 +68,7 @@ def run(cmd: list[str], log: Path, timeout: float | None = None) -> tuple[int, f
 def fit(csv: Path, folder: Path) -> dict:
     """``racesim fit-track`` with default options; the report's length and edge RMS."""
     track = folder / f"{csv.stem}.yaml"
-    code, wall = run([*RACESIM, "fit-track", str(csv), "--out", str(track), "--quiet"], folder / "fit.log")
+    code, wall = run([*RACESIM, "fit-track", str(csv), "--out", str(track), "--quiet", "--force"], folder / "fit.log")
     row = {"fit_s": wall, "fit_ok": code == 0, "track": track}
     report = folder / f"{csv.stem}_fit_report.json"
     if code == 0 and report.exists():
@@ -219,8 +219,10 @@ def report(rows: list[dict], n_files: int, out: Path) -> int:
 
 
 def collect(folders: list[Path], out: Path) -> int:
-    """``--collect``: one table from the ``corpus.json`` of earlier runs (e.g. forward and reverse run apart)."""
-    rows = [row for folder in folders for row in json.loads((folder / "corpus.json").read_text())]
+    """``--collect``: one table from the ``corpus.json`` of earlier runs (e.g. forward and reverse run apart);
+    a circuit and direction in more than one folder keeps the row of the last folder (a re-run)."""
+    kept = {(r["circuit"], r["dir"]): r for folder in folders for r in json.loads((folder / "corpus.json").read_text())}
+    rows = list(kept.values())
     print(HEADER)
     for row in sorted(rows, key=lambda r: (r["circuit"], r["dir"])):
         print(fmt(row))

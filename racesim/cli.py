@@ -16,6 +16,7 @@ from collections.abc import Sequence
 
 from racesim import __version__
 from racesim.errors import ConfigError, RacesimError, SolveError
+from racesim.outdir import finish_outputs
 
 EXIT_BAD_INPUT = 2
 EXIT_NOT_CONVERGED = 3
@@ -72,6 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("racesim: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    finally:
+        finish_outputs()
 
 
 if __name__ == "__main__":

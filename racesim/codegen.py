@@ -4,7 +4,10 @@ One cache for the package, ``$RACESIM_CACHE_DIR/<kind>`` (default ``~/.cache/rac
 ``ocp`` holds the lap problem's interval functions, ``jit`` the simulator's step. The key is the
 SHA-256 of the generated C source plus the compiler command, so a changed model, degree or flag
 gives a new library and an unchanged one is loaded in milliseconds. Libraries are compiled to a
-temporary name and renamed (``yamlio.atomic_write``), so concurrent builders never load half a library.
+temporary name and renamed (``yamlio.atomic_write``), so concurrent builders never load half a library;
+the SHA-256 of each library's content is recorded beside it (``.so.sha256``) and checked before it is
+loaded, so a library truncated or overwritten since (a full disk, a copy gone wrong) is built again
+instead of crashing the process (a truncated ``.so`` killed the solve with SIGBUS).
 """
 
 from __future__ import annotations
@@ -19,6 +22,13 @@ import casadi as ca
 
 from racesim.errors import SolveError
 from racesim.yamlio import atomic_write, atomic_write_text
+
+#: how a library is linked, part of its cache key: compiled with the flags, linked without them. Linked with
+#: ``-ffast-math`` (the simulator's default flags), GCC adds ``crtfastmath.o``, whose constructor sets the
+#: processor's flush-to-zero and denormals-are-zero modes for the whole process when the library is
+#: loaded: every float computation after it (numpy, IPOPT, the tests' hypothesis strategies) silently
+#: lost its subnormal numbers.
+LINK = "\nlink: -shared without the compile flags"
 
 
 def cache_dir(kind: str) -> Path:
@@ -50,9 +60,11 @@ def compile_functions(
     for f in functions:
         cg.add(f)
     source = cg.dump()
-    key = hashlib.sha256((source + "\n" + cc + " " + " ".join(flags)).encode()).hexdigest()[:20]
+    key = hashlib.sha256((source + "\n" + cc + " " + " ".join(flags) + LINK).encode()).hexdigest()[:20]
     folder = cache_dir(kind)
     lib = folder / f"{prefix}_{key}.so"
+    if lib.exists() and not _intact(lib):  # truncated or overwritten: loading it could crash the process (SIGBUS)
+        lib.unlink(missing_ok=True)
     if not lib.exists():
         try:
             src = atomic_write_text(folder / f"{prefix}_{key}.c", source)
@@ -62,10 +74,33 @@ def compile_functions(
             ) from None
 
         def compile_to(tmp: str) -> None:
-            done = subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", tmp, "-lm"],
-                                  capture_output=True, text=True, check=False)  # fmt: skip
-            if done.returncode:
-                raise SolveError(f"compiling {src} failed: {done.stderr.strip()[-500:]}")
+            obj = f"{tmp}.o"
+            try:
+                for step in ([cc, *flags, "-fPIC", "-c", str(src), "-o", obj], [cc, "-shared", obj, "-o", tmp, "-lm"]):
+                    done = subprocess.run(step, capture_output=True, text=True, check=False)
+                    if done.returncode:
+                        raise SolveError(f"compiling {src} failed: {done.stderr.strip()[-500:]}")
+            finally:
+                Path(obj).unlink(missing_ok=True)
 
         atomic_write(lib, compile_to, suffix=".so")
+        atomic_write_text(_digest_file(lib), _digest(lib) + "\n")
     return [ca.external(f.name(), str(lib)) for f in functions]
+
+
+def _digest_file(lib: Path) -> Path:
+    """The file beside a cached library holding the SHA-256 of its content."""
+    return lib.with_name(lib.name + ".sha256")
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _intact(lib: Path) -> bool:
+    """Whether a cached library is the one that was built: its content hash is the one recorded beside it
+    (a library without the record, e.g. from a build that was stopped in between, counts as not intact)."""
+    try:
+        return _digest_file(lib).read_text().strip() == _digest(lib)
+    except OSError:
+        return False

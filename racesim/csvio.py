@@ -26,7 +26,7 @@ import attrs
 import numpy as np
 
 from racesim.errors import ConfigError
-from racesim.textfile import read_text_limited
+from racesim.textfile import read_text_limited, size_text
 
 #: Largest CSV file accepted, bytes.
 MAX_BYTES = 20 * 1024 * 1024
@@ -54,11 +54,22 @@ class CsvTable:
         return self.data[:, self.header.index(name)].copy()
 
 
+def number(text: str) -> float:
+    """A CSV field as a float; NaN when it is not a plain decimal number (Python's ``float`` also reads
+    ``1_000`` as 1000, which in a data file is a typing error, not a thousands separator to trust)."""
+    if "_" in text:
+        return math.nan
+    try:
+        return float(text)
+    except ValueError:
+        return math.nan
+
+
 def parse_csv(text: str, *, file: str | Path | None = None, required: Sequence[str] = ()) -> CsvTable:
     """Parse CSV text strictly (format in the module docstring); ``required`` columns must exist."""
     where = str(file) if file is not None else None
     if len(text.encode("utf-8", errors="replace")) > MAX_BYTES:
-        raise ConfigError(f"file larger than the {MAX_BYTES // (1024 * 1024)} MiB limit", file=where)
+        raise ConfigError(f"file larger than the {size_text(MAX_BYTES)} limit", file=where)
     lines = text.splitlines()
     comments: list[str] = []
     start = 0
@@ -108,10 +119,7 @@ def parse_csv(text: str, *, file: str | Path | None = None, required: Sequence[s
                 )
             row = []
             for j, raw in enumerate(fields):
-                try:
-                    value = float(raw)
-                except ValueError:
-                    value = math.nan
+                value = number(raw)
                 if not math.isfinite(value):
                     raise ConfigError(
                         f"line {line}, column {j + 1} ('{header[j]}'): bad value",

@@ -17,7 +17,11 @@ def check_schema(data: Any, file: str | None, kind: str) -> dict[str, Any]:
     """The top-level mapping of a ``kind`` file, with a supported ``schema_version``."""
     if not isinstance(data, Mapping):
         raise ConfigError(
-            f"a {kind} file must be a mapping", file=file, expected="a mapping at the top level", found=data
+            f"a {kind} file must be a mapping",
+            file=file,
+            expected="a mapping at the top level",
+            found=f"a {type(data).__name__}",  # never the content: the file may not be the project's at all
+            has_found=True,
         )
     if "schema_version" not in data:
         raise ConfigError("missing key", file=file, key="schema_version", expected=f"schema_version: {SCHEMA_VERSION}")
@@ -56,6 +60,8 @@ def resolve_reference(value: str, file: str | None, key: str) -> Path:
         found = path.is_file()
     except (ValueError, OSError):  # a NUL byte, a name too long for the file system, ...
         found = False
+    except RuntimeError:  # a symbolic-link loop (pathlib's resolve before Python 3.13)
+        raise ConfigError("symbolic link loop", file=file, key=key, expected="an existing file", found=value) from None
     if not found:
         raise ConfigError("referenced file not found", file=file, key=key, expected="an existing file", found=value)
     return path

@@ -174,7 +174,9 @@ def resolve(kind: str, name: Any, *, file: str | None = None, key: str = "model"
     module_name, _, attr = name.partition(":")
     try:
         module = importlib.import_module(module_name)
-    except Exception as exc:
+    except KeyboardInterrupt:
+        raise
+    except BaseException as exc:  # SystemExit too: a module whose import runs a program (unittest.__main__)
         raise ConfigError(
             f"cannot import module '{module_name}' ({type(exc).__name__}: {exc})", file=file, key=key
         ) from None

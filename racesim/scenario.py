@@ -77,7 +77,6 @@ _KEYS = {
     "driver": False,
     "qss": False,
     "sweep": False,
-    "recording": False,
 }
 
 
@@ -92,7 +91,7 @@ def scenario_from_mapping(data: Any, *, file: str | None = None) -> Scenario:
     track_path = resolve_reference(data["track"], file, "track")
     name = data.get("name", Path(file).stem if file else "scenario")
     sections = {}
-    for key in ("solver", "simulation", "driver", "qss", "sweep", "recording"):
+    for key in ("solver", "simulation", "driver", "qss", "sweep"):
         if key in data:
             loader = SECTIONS.get(key)
             sections[key] = loader(data[key], file, key) if loader else data[key]
@@ -112,10 +111,12 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def _register_builtin_sections() -> None:
-    """The option sections racesim itself defines (solver, simulation, driver)."""
+    """The option sections racesim itself defines (solver, qss, simulation, driver)."""
     from racesim.lap.solve import solver_options
+    from racesim.qss.options import load_qss
 
     SECTIONS.setdefault("solver", solver_options)
+    SECTIONS.setdefault("qss", load_qss)
     try:
         from racesim.sim.options import register_sections
     except ImportError:  # pragma: no cover - the simulator is part of racesim

@@ -55,8 +55,9 @@ from typing import Any
 import attrs
 import numpy as np
 
+from racesim.csvio import number
 from racesim.errors import ConfigError
-from racesim.textfile import read_text_limited
+from racesim.textfile import read_text_limited, size_text
 
 #: Largest CSV file accepted, bytes.
 MAX_BYTES = 64 * 1024 * 1024
@@ -201,7 +202,7 @@ def lap_from_arrays(
 def parse_lap_csv(text: str, *, file: str | Path | None = None) -> MeasuredLap:
     """Parse CSV text in the format of the module docstring."""
     if len(text) > MAX_BYTES:
-        raise ConfigError(f"file larger than the {MAX_BYTES // (1024 * 1024)} MiB limit", file=file)
+        raise ConfigError(f"file larger than the {size_text(MAX_BYTES)} limit", file=file)
     reader = csv.reader(io.StringIO(text))
     header: list[str] | None = None
     header_line = 0
@@ -229,10 +230,7 @@ def parse_lap_csv(text: str, *, file: str | Path | None = None) -> MeasuredLap:
                 raise ConfigError(f"more than {MAX_ROWS} data rows", file=file, key=f"row {line}")
             out = []
             for name, cell in zip(header, record):
-                try:
-                    x = float(cell)
-                except ValueError:
-                    x = math.nan
+                x = number(cell)
                 if not math.isfinite(x):
                     raise ConfigError(
                         "not a finite number", file=file, key=f"row {line}, column {name}", found=cell.strip()

@@ -42,6 +42,7 @@ import numpy as np
 from racesim import registry, yamlio
 from racesim.errors import ConfigError
 from racesim.loading import check_keys, check_schema
+from racesim.params import close_matches
 
 _TOP = {
     "schema_version": True,
@@ -143,7 +144,7 @@ class Track:
                 "wrong type", file=file, key="landmarks", expected="a mapping of name to s (m)", found=landmarks
             )
         self.landmarks = {str(k): _number(v, file, f"landmarks.{k}") for k, v in landmarks.items()}
-        self.reference = dict(data.get("reference") or {})
+        self.reference = _reference(data.get("reference"), file)
         self.generator = data.get("generator")
         self._cache: dict[tuple[str, str, str], Any] = {}
         for name in self.variants:  # build each once: closure and model errors surface at load time
@@ -238,6 +239,34 @@ def _turns(surface: Any, ds: float = 1.0, radius_limit: float = 1000.0) -> list[
     if cur:
         out.append(cur)
     return [(float(s[c[0]]), float(s[c[-1]]), float(r[c].min())) for c in out]
+
+
+#: the published figures a track's ``reference:`` may hold (printed beside the computed ones by ``check``)
+REFERENCE_KEYS = {
+    "length_m": "track length, m",
+    "outer_elevation_range_m": "elevation range of the outer (right) boundary, m",
+    "inner_elevation_range_m": "elevation range of the inner (left) boundary, m",
+    "camber_variation_deg": "camber variation across the width in the turns, deg",
+}
+
+
+def _reference(data: Any, file: Any) -> dict[str, float]:
+    """The ``reference:`` mapping: known keys, finite numbers (ConfigError naming the key otherwise)."""
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError("wrong type", file=file, key="reference", expected="a mapping of published figures",
+                          found=data)  # fmt: skip
+    out = {}
+    for key, value in data.items():
+        if key not in REFERENCE_KEYS:
+            raise ConfigError("unknown key" + close_matches(str(key), list(REFERENCE_KEYS)), file=file,
+                              key=f"reference.{key}", expected="one of: " + ", ".join(REFERENCE_KEYS))  # fmt: skip
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError("bad value", file=file, key=f"reference.{key}", expected=f"a finite number ({REFERENCE_KEYS[key]})",
+                              found=value)  # fmt: skip
+        out[key] = float(value)
+    return out
 
 
 def track_summary(track: Track) -> dict[str, Any]:

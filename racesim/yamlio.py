@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -19,16 +20,19 @@ from typing import Any
 import yaml
 
 from racesim.errors import ConfigError
-from racesim.textfile import read_text_limited
+from racesim.textfile import read_text_limited, size_text
 
-#: Largest YAML file accepted, bytes (tracks with a few thousand grid points fit easily).
-MAX_BYTES = 20 * 1024 * 1024
+#: Largest YAML file accepted, bytes: 30 times the largest real track file (a fitted 7 km Spa, 0.12 MB).
+#: Parsing time and memory grow with the size: at 20 MiB a 4 MB file took 27 s and 744 MB with
+#: PyYAML's pure-Python parser; with libyaml's (used when PyYAML has it) a 2.9 MB one takes a few seconds.
+MAX_BYTES = 4 * 1024 * 1024
 #: Largest alias-expanded node count accepted.
 MAX_NODES = 2_000_000
 
 
-class _Loader(yaml.SafeLoader):
-    """Safe loader that keeps 'yes'/'no'/'on'/'off' as strings and 1e5 as a float."""
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """Safe loader (libyaml's parser when PyYAML has it, about 6x faster) that reads 1e5 as a float and
+    refuses duplicate keys, base-60 numbers and digit separators."""
 
 
 # YAML 1.1 reads '1e5' (no dot) as a string; accept it as a float.
@@ -44,6 +48,53 @@ _Loader.add_implicit_resolver(
     ),
     list("-+0123456789."),
 )
+
+
+def _no_duplicate_keys(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    """A mapping whose keys are unique: a key written twice (the last would silently win) is an error."""
+    seen: dict[Any, yaml.Node] = {}
+    for key_node, _ in node.value:  # the keys as written: a merged-in key (``<<: *base``) may be overridden
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    f"while reading the mapping that starts at line {node.start_mark.line + 1}",
+                    node.start_mark,
+                    f"key '{key}' appears twice (lines {seen[key].start_mark.line + 1} and "
+                    f"{key_node.start_mark.line + 1}): one of them would be silently ignored",
+                    key_node.start_mark,
+                )
+        except TypeError:  # an unhashable key: the base constructor reports it
+            break
+        seen[key] = key_node
+    return yaml.constructor.SafeConstructor.construct_mapping(loader, node, deep=deep)
+
+
+def _no_base_60(kind: str) -> Callable[[yaml.SafeLoader, yaml.ScalarNode], Any]:
+    """The YAML 1.1 ``int`` or ``float`` constructor, refusing base-60 numbers (``190:20:30`` reads as
+    685230) and digit separators (``1_000``): in a car or track file they are typing errors."""
+    base = getattr(yaml.constructor.SafeConstructor, f"construct_yaml_{kind}")
+
+    def construct(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> Any:
+        text = str(node.value)
+        for mark, what in ((":", "a YAML 1.1 base-60 (sexagesimal) number"), ("_", "a number with '_' separators")):
+            if mark in text:
+                raise yaml.constructor.ConstructorError(
+                    None,
+                    None,
+                    f"{text!r} is {what}: write the plain number, or quote it if it is text",
+                    node.start_mark,
+                )
+        return base(loader, node)
+
+    return construct
+
+
+_Loader.add_constructor("tag:yaml.org,2002:map", _no_duplicate_keys)
+_Loader.add_constructor("tag:yaml.org,2002:int", _no_base_60("int"))
+_Loader.add_constructor("tag:yaml.org,2002:float", _no_base_60("float"))
 
 
 def _expanded_size(node: yaml.Node, memo: dict[int, int], limit: int) -> int:
@@ -69,7 +120,7 @@ def _expanded_size(node: yaml.Node, memo: dict[int, int], limit: int) -> int:
 def loads(text: str, *, file: str | Path | None = None) -> Any:
     """Parse one YAML document safely (limits as in the module docstring)."""
     if len(text.encode("utf-8", errors="replace")) > MAX_BYTES:
-        raise ConfigError(f"file larger than the {MAX_BYTES // (1024 * 1024)} MiB limit", file=file)
+        raise ConfigError(f"file larger than the {size_text(MAX_BYTES)} limit", file=file)
     try:
         loader = _Loader(text)
         try:
@@ -126,19 +177,27 @@ def usual_permissions(path: str | Path) -> None:
 def atomic_write(path: str | Path, write: Callable[[str], None], *, suffix: str = ".tmp") -> Path:
     """Create ``path`` atomically: ``write(tmp)`` fills a temporary file beside it, which is then
     renamed over ``path`` (never half a file; the temporary is removed on any failure).
-    ``suffix`` ends the temporary's name, for writers that choose the format from it."""
-    p = Path(path)
+    ``suffix`` ends the temporary's name, for writers that choose the format from it.
+
+    A ``path`` that is a symbolic link is written through: its target is replaced and the link stays. A
+    file that exists keeps its permission bits; a new one gets the umask's."""
+    given = p = Path(path)
+    if p.is_symlink():
+        p = p.resolve()
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=p.parent)
     os.close(fd)
-    usual_permissions(tmp)
+    try:
+        os.chmod(tmp, stat.S_IMODE(p.stat().st_mode))
+    except FileNotFoundError:
+        usual_permissions(tmp)
     try:
         write(tmp)
         os.replace(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return p
+    return given
 
 
 def atomic_write_text(path: str | Path, text: str) -> Path:

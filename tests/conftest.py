@@ -38,6 +38,35 @@ def _hypothesis_profile() -> None:
 _hypothesis_profile()
 
 
+def pytest_sessionfinish(session) -> None:
+    """A pytest-xdist worker hands its fuzz-input count to the controller (``workeroutput``)."""
+    out = getattr(session.config, "workeroutput", None)
+    if out is not None:
+        from tests.hardening.fuzzcount import TRIED
+
+        out["fuzz_tried"] = dict(TRIED)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error) -> None:
+    """The controller adds up the workers' fuzz-input counts (pytest-xdist's hook)."""
+    from tests.hardening.fuzzcount import TRIED
+
+    TRIED.update(getattr(node, "workeroutput", {}).get("fuzz_tried", {}))
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
+    """How many fuzz inputs the hardening suite tried; none escaped unless a test failed."""
+    from tests.hardening.fuzzcount import TRIED
+
+    if not TRIED:
+        return
+    total = sum(TRIED.values())
+    parts = ", ".join(f"{k} {v}" for k, v in sorted(TRIED.items()))
+    verdict = "none escaped" if exitstatus == 0 else "SOME TESTS FAILED"
+    terminalreporter.write_line(f"racesim hardening: {total} fuzz inputs tried ({parts}); {verdict}")
+
+
 #: test modules that run optimal-control solves, simulations, sweeps or whole commands that do: the
 #: fast lane (``make test-fast``) leaves them out; ``make test`` (what CI runs) runs everything
 SOLVE_MODULES = frozenset(

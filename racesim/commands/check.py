@@ -1,4 +1,4 @@
-"""``racesim check FILE [--json]``: validate a car, track or scenario file and summarise it."""
+"""``racesim check FILE [--json]``: validate a car, track, scenario or sweep file and summarise it."""
 
 from __future__ import annotations
 
@@ -10,11 +10,11 @@ from racesim import yamlio
 from racesim.errors import ConfigError
 
 NAME = "check"
-HELP = "validate a car, track or scenario file and print a summary"
+HELP = "validate a car, track, scenario or sweep file and print a summary"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="car, track or scenario YAML file")
+    parser.add_argument("file", help="car, track, scenario or sweep YAML file")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
 
 
@@ -42,6 +42,44 @@ def car_summary(car: Any) -> dict[str, Any]:
     return out
 
 
+def named_models(sc: Any) -> dict[str, str]:
+    """Resolve every model class the scenario names outside the car and track files (the driver, the
+    optimal-control backend): an unknown or misspelt one is a ConfigError now, not at solve or simulate."""
+    from racesim import registry
+
+    found: dict[str, str] = {}
+    driver = sc.section("driver")
+    if driver:
+        section = dict(driver)
+        file = section.pop("_file", sc.source)
+        model = section.get("model", "path_following")
+        found["driver"] = registry.resolve("drivers", model, file=file, key="driver.model").__name__
+    solver = sc.section("solver")
+    backend = getattr(solver, "backend", None)
+    if backend is not None:
+        found["backend"] = registry.resolve("ocp_backends", backend, file=sc.source, key="solver.backend").__name__
+    return found
+
+
+def sweep_summary(path: str) -> dict[str, Any]:
+    """A sweep file checked as far as it can be without solving: its keys, its scenario (and every model that
+    names), the parameter paths and every value the points will set (within each parameter's range)."""
+    from racesim.scenario import load_scenario
+    from racesim.sweep import spec
+    from racesim.sweep.config import load_sweep
+
+    cfg = load_sweep(path)
+    sc = load_scenario(cfg.scenario)
+    named_models(sc)
+    car = sc.car()
+    paths = [d.path for d in cfg.dims]
+    spec.check_paths(car, paths, file=cfg.file)
+    pts = spec.points(cfg.dims, cfg.method, count=cfg.count, seed=cfg.seed)
+    spec.check_values(car, pts, file=cfg.file)
+    return {"kind": "sweep", "name": cfg.name, "scenario": str(cfg.scenario), "method": cfg.method,
+            "parameters": paths, "points": len(pts), "workers": cfg.workers}  # fmt: skip
+
+
 def summarise(path: str) -> dict[str, Any]:
     from racesim.car import car_from_mapping
     from racesim.scenario import file_kind, scenario_from_mapping
@@ -50,8 +88,11 @@ def summarise(path: str) -> dict[str, Any]:
     kind = file_kind(data)
     if kind == "car":
         return car_summary(car_from_mapping(data, file=path))
+    if kind == "sweep":
+        return sweep_summary(path)
     if kind == "scenario":
         sc = scenario_from_mapping(data, file=path)
+        named_models(sc)
         car = sc.car()
         out: dict[str, Any] = {
             "kind": "scenario",
@@ -76,7 +117,7 @@ def summarise(path: str) -> dict[str, Any]:
     raise ConfigError(
         "cannot tell what this file is",
         file=path,
-        expected="a car (chassis, tyres), track or scenario (car, track) file",
+        expected="a car (chassis, tyres), track, scenario (car, track) or sweep (scenario, parameters) file",
     )
 
 
@@ -84,6 +125,9 @@ def _print_text(summary: dict[str, Any]) -> None:
     kind = summary.get("kind")
     print(f"{kind}: {summary.get('name')}  -- OK")
     car = summary if kind == "car" else summary.get("car_summary")
+    if kind == "sweep":
+        print(f"  scenario: {summary['scenario']}\n  {summary['points']} points ({summary['method']}) over "
+              f"{', '.join(summary['parameters'])}; {summary['workers']} workers")  # fmt: skip
     if kind == "scenario":
         print(
             f"  car: {summary['car']}\n  track: {summary['track']}\n  direction: {summary['direction']}, surface: {summary['surface']}"

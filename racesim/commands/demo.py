@@ -17,8 +17,9 @@ import argparse
 import json
 from pathlib import Path
 
+from racesim.cliargs import INTERVALS
 from racesim.commands.check import _print_text, summarise
-from racesim.outdir import prepare_output_dir
+from racesim.outdir import FORCE_HELP, prepare_output_dir
 from racesim.yamlio import atomic_write_text
 
 NAME = "demo"
@@ -28,16 +29,16 @@ HELP = "the default job: validate, static set-up, optimal laps on the flat and c
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
-    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--force", action="store_true", help=FORCE_HELP)
     parser.add_argument("--quick", action="store_true", help="validate and record the track only (no solve)")
-    parser.add_argument("--intervals", type=int, help="collocation intervals (default: the scenario's)")
+    parser.add_argument("--intervals", type=INTERVALS, help="collocation intervals (default: the scenario's)")
     parser.add_argument(
         "--refine", action="store_true", help="hp mesh refinement of both laps to the scenario's mesh tolerance"
     )
 
 
 def run(args: argparse.Namespace) -> int:
-    out = prepare_output_dir(Path(args.out), force=args.force)
+    out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario,))
     summary = summarise(args.scenario)
     _print_text(summary)
     atomic_write_text(out / "setup.json", json.dumps(summary, indent=2) + "\n")

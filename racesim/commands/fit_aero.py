@@ -17,6 +17,7 @@ from pathlib import Path
 from racesim import yamlio
 from racesim.aero.fit import fit_csv
 from racesim.aero.polynomial import COEFFICIENTS, PolynomialAero
+from racesim.cliargs import finite
 from racesim.component import Component
 from racesim.errors import ConfigError
 
@@ -30,9 +31,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("data", help="wind-tunnel CSV (columns front_ride_height_m, ..., CD_x, ..., CM_z)")
     parser.add_argument("--out", help="aero component YAML file to write")
     parser.add_argument("--car", help="car YAML file whose generated aero block to replace")
-    parser.add_argument("--rho", type=float, default=1.156, help="air density, kg/m^3 (Table A2: 1.156)")
-    parser.add_argument("--area", type=float, default=2.24, help="frontal area A_f, m^2 (Table A2: 2.24)")
-    parser.add_argument("--moment-arm", type=float, default=2.794, help="moment arm M_arm, m (Table A2: 2.794)")
+    parser.add_argument(
+        "--rho",
+        type=finite(0.0, 10.0, unit="kg/m^3", above=True),
+        default=1.156,
+        help="air density, kg/m^3 (Table A2: 1.156)",
+    )
+    parser.add_argument(
+        "--area",
+        type=finite(0.0, 100.0, unit="m^2", above=True),
+        default=2.24,
+        help="frontal area A_f, m^2 (Table A2: 2.24)",
+    )
+    parser.add_argument(
+        "--moment-arm",
+        type=finite(0.0, 100.0, unit="m", above=True),
+        default=2.794,
+        help="moment arm M_arm, m (Table A2: 2.794)",
+    )
 
 
 def _header(data: str, fit_samples: int, aero: PolynomialAero, comments: tuple[str, ...], report: list[str]) -> str:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from racesim.errors import ConfigError
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.run import fit_survey, output_paths
 from racesim.fitting.survey import BANKING_SIGNS, FORMATS, detect_format, read_survey
@@ -46,6 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "or reversed (positive raises the right edge)",
     )
     parser.add_argument("--out", required=True, help="track YAML to write (report and PNG go beside it)")
+    parser.add_argument(
+        "--force", action="store_true", help="replace an existing track file at --out and its report and plot"
+    )
     parser.add_argument("--reverse", action="store_true", help="fit for the opposite running direction (Appendix 1)")
     parser.add_argument(
         "--step",
@@ -86,9 +90,20 @@ def run(args: argparse.Namespace) -> int:
             return EXIT_INTERRUPTED
 
 
+def _refuse_to_replace(out: Path, force: bool) -> None:
+    """``--out`` must name a file, and its track, report and plot replace earlier ones only with ``--force``."""
+    if out.is_dir():
+        raise ConfigError("is a folder; --out names the track YAML file to write", file=out, key="--out")
+    if not force:
+        for path in output_paths(out).values():
+            if path.exists():
+                raise ConfigError("exists (use --force to replace it, or choose another --out)", file=path)
+
+
 def _run(args: argparse.Namespace, guard) -> int:
     import sys
 
+    _refuse_to_replace(Path(args.out), args.force)
     fmt = args.format
     if fmt is None:
         fmt = detect_format(args.input)

@@ -14,7 +14,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from racesim.outdir import prepare_output_dir
+from racesim.cliargs import finite
+from racesim.outdir import FORCE_HELP, prepare_output_dir
 from racesim.yamlio import atomic_write_text
 
 NAME = "qss"
@@ -26,8 +27,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--out", default="out/qss", help="output folder")
     parser.add_argument("--surface", choices=["flat", "curved"], help="override the scenario's surface")
-    parser.add_argument("--step", type=float, default=10.0, help="station spacing, m (default 10)")
-    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument(
+        "--step", type=finite(0.5, 1000.0, unit="m"), help="station spacing, m (default: the scenario's qss.step, 10)"
+    )
+    parser.add_argument("--force", action="store_true", help=FORCE_HELP)
 
 
 class _Interrupts:
@@ -67,13 +70,15 @@ class _Interrupts:
 
 def run(args: argparse.Namespace) -> int:
     from racesim.model import CarOnTrack
+    from racesim.qss.options import QSSOptions
     from racesim.qss.profile import solve_qss
     from racesim.qss.report import write_profile
     from racesim.scenario import load_scenario
 
     sc = load_scenario(args.scenario)
     surface_kind = args.surface or sc.surface
-    out = prepare_output_dir(Path(args.out), force=args.force)
+    step = args.step if args.step is not None else sc.section("qss", QSSOptions()).step
+    out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario,))
     summary: dict[str, Any] = {
         "complete": False,
         "stop_reason": "interrupted",
@@ -86,8 +91,8 @@ def run(args: argparse.Namespace) -> int:
             track = sc.track()
             surface = track.surface(surface_kind, direction=sc.direction)
             model = CarOnTrack(sc.car(), surface)
-            print(f"QSS lap: {sc.name}, {surface_kind} surface, stations every {args.step} m", flush=True)
-            res = solve_qss(model, step=args.step)
+            print(f"QSS lap: {sc.name}, {surface_kind} surface, stations every {step:g} m", flush=True)
+            res = solve_qss(model, step=step)
             guard.deferred = True
             sys.setprofile(None)
         except KeyboardInterrupt:

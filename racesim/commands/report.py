@@ -11,6 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from racesim.outdir import FORCE_HELP
+
 NAME = "report"
 HELP = "figure pages and an index (lap times beside the paper's Table 1) from solve/simulate results"
 
@@ -19,7 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("dir", type=Path, help="a solve or simulate output folder")
     parser.add_argument("--telemetry", type=Path, help="measured lap CSV to overlay (racesim.telemetry format)")
     parser.add_argument("--out", type=Path, help="report folder (default DIR/report)")
-    parser.add_argument("--force", action="store_true", help="replace an existing report folder")
+    parser.add_argument("--force", action="store_true", help=FORCE_HELP)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -27,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     from racesim.report.build import build_report, prepare
 
     prepared = prepare(args.dir, args.telemetry)
-    out = prepare_output_dir(args.out or args.dir / "report", force=args.force)
+    out = prepare_output_dir(args.out or args.dir / "report", force=args.force, inputs=(args.dir, args.telemetry))
     rep = build_report(args.dir, out, prepared=prepared)
     for row in rep.rows:
         if row.report_s is not None:

@@ -14,6 +14,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from racesim.cliargs import whole
+from racesim.outdir import FORCE_HELP
+
 NAME = "simulate"
 EXIT_INTERRUPTED = 130
 HELP = "forward time-domain simulation with a driver (path_following, replay, open_loop, or your own)"
@@ -23,9 +26,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--driver", help="driver registry key or package.module:Class (overrides driver.model)")
     parser.add_argument("--reference", help="solution.csv for the replay driver")
-    parser.add_argument("--laps", type=int, help="laps to run (overrides simulation.laps)")
+    parser.add_argument("--laps", type=whole(1, 1000), help="laps to run (overrides simulation.laps)")
     parser.add_argument("--out", default="out/simulate", help="output folder (default out/simulate)")
-    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--force", action="store_true", help=FORCE_HELP)
     parser.add_argument("--rrd", type=Path, help="also write a rerun recording (with the --reference solution)")
     parser.add_argument("--telemetry", type=Path, help="measured lap CSV to overlay in the --rrd recording")
 
@@ -106,7 +109,7 @@ def _run(args: argparse.Namespace, guard, state: dict) -> int:
         section["reference"] = str(Path(args.reference).resolve())
     cls = registry.resolve("drivers", name, file=file, key="driver.model")
     driver = cls.from_mapping(section, file=file, key="driver")
-    out = prepare_output_dir(Path(args.out), force=args.force)
+    out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario, args.reference, args.telemetry))
     state["out"] = out
     state["extra"] = {"driver": name, "scenario": str(sc.source), "step_s": opts.step}
     model = CarOnTrack(sc.car(), sc.track().surface(sc.surface, direction=sc.direction))

@@ -8,7 +8,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from racesim.outdir import prepare_output_dir
+from racesim.cliargs import DEGREE, INTERVALS
+from racesim.outdir import FORCE_HELP, prepare_output_dir
 from racesim.yamlio import atomic_write_text
 
 NAME = "solve"
@@ -27,15 +28,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/solve", help="output folder (default out/solve)")
     parser.add_argument(
         "--intervals",
-        type=int,
+        type=INTERVALS,
         help="collocation intervals, a uniform mesh (default: scenario solver.intervals, else graded by the track's "
         "corner radii)",
     )
-    parser.add_argument("--degree", type=int, help="LGR degree per interval (default 3)")
+    parser.add_argument("--degree", type=DEGREE, help="LGR degree per interval (default 3)")
     parser.add_argument("--refine", action="store_true", help="hp mesh refinement to solver.mesh_tolerance")
     parser.add_argument("--warm-start", type=Path, help="folder (or solution.csv) of an earlier solve to start from")
     parser.add_argument("--rrd", type=Path, help="also write a rerun recording of the result(s)")
-    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--force", action="store_true", help=FORCE_HELP)
     parser.add_argument("--telemetry", type=Path, help="measured lap CSV: overlay page (and in the --rrd recording)")
 
 
@@ -46,9 +47,9 @@ def options_from(args: argparse.Namespace, scenario) -> object:
 
     opts = scenario.section("solver") or SolverOptions()
     changes = {}
-    if args.intervals:
+    if args.intervals is not None:
         changes["intervals"] = args.intervals
-    if args.degree:
+    if args.degree is not None:
         changes["degree"] = args.degree
     if args.refine:
         changes["refine"] = True
@@ -74,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     # SIGINT/SIGTERM from the very start: while loading, guessing or building they raise (the CLI exits
     # 130); during IPOPT the solver stops at its next iteration and its last iterate is written
     # (marked incomplete); while results are written they are deferred, so a result set is never cut.
-    with SignalGuard(hook=False) as guard:
+    with SignalGuard() as guard:
         try:
             return _run(args, guard)
         except KeyboardInterrupt:
@@ -110,7 +111,7 @@ def _run(args: argparse.Namespace, guard: Any) -> int:
         from racesim.errors import ConfigError
 
         raise ConfigError("warm-start folder or file not found", file=args.warm_start)
-    out = prepare_output_dir(Path(args.out), force=args.force)
+    out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario, args.warm_start, args.telemetry))
     results = {}
     for kind in kinds:
         folder = out / kind if len(kinds) > 1 else out

@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from racesim.cliargs import DEGREE, INTERVALS, ITERATIONS, whole
+from racesim.sweep.config import MAX_WORKERS
+
 NAME = "sweep"
 HELP = "set-up sweep: many minimum-lap-time solves over car parameters on a Dask cluster"
 DESCRIPTION = (
@@ -28,17 +31,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "car.powertrain.brake_balance=0.43,0.45,0.47 (list), or start:stop (a range for random/lhs); repeatable",
     )
     parser.add_argument("--method", choices=["grid", "random", "lhs"], help="sampling (default: the file's or grid)")
-    parser.add_argument("--count", type=int, help="number of points for random / lhs")
-    parser.add_argument("--seed", type=int, help="random seed for random / lhs (default 0)")
+    parser.add_argument("--count", type=whole(1, 100_000), help="number of points for random / lhs")
+    parser.add_argument("--seed", type=whole(0, 2**32 - 1), help="random seed for random / lhs (default 0)")
     parser.add_argument("--surface", choices=["flat", "curved"], help="surface variant (default: the scenario's)")
-    parser.add_argument("--intervals", type=int, help="collocation intervals (default: the scenario's)")
-    parser.add_argument("--degree", type=int, help="LGR degree per interval")
-    parser.add_argument("--max-iter", type=int, help="IPOPT iteration limit of the nominal and the points")
-    parser.add_argument("--point-max-iter", type=int, help="IPOPT iteration limit of each point")
-    parser.add_argument("--workers", type=int, help="local Dask worker processes (default 2)")
-    parser.add_argument("--threads-per-worker", type=int, help="threads per local worker (default 1)")
+    parser.add_argument("--intervals", type=INTERVALS, help="collocation intervals (default: the scenario's)")
+    parser.add_argument("--degree", type=DEGREE, help="LGR degree per interval")
+    parser.add_argument("--max-iter", type=ITERATIONS, help="IPOPT iteration limit of the nominal and the points")
+    parser.add_argument("--point-max-iter", type=ITERATIONS, help="IPOPT iteration limit of each point")
+    parser.add_argument(
+        "--workers", type=whole(1, MAX_WORKERS), help=f"local Dask worker processes (default 2, at most {MAX_WORKERS})"
+    )
+    parser.add_argument("--threads-per-worker", type=whole(1, 64), help="threads per local worker (default 1)")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="existing Dask scheduler, e.g. tcp://host:8786")
-    parser.add_argument("--best", type=int, help="number of best points to list (default 10)")
+    parser.add_argument("--best", type=whole(1, 100_000), help="number of best points to list (default 10)")
     parser.add_argument("--out", default="out/sweep", help="output folder (default out/sweep); re-use it to resume")
     parser.add_argument("--force", action="store_true", help="start afresh, replacing an earlier sweep in --out")
 

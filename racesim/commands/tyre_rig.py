@@ -13,6 +13,7 @@ import argparse
 from pathlib import Path
 
 from racesim.chassis import CORNERS
+from racesim.outdir import FORCE_HELP
 
 NAME = "tyre-rig"
 HELP = "plot tyre force curves and friction ellipses of a car (--all: aero and suspension rigs too)"
@@ -23,7 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="folder for the PNG files")
     parser.add_argument("--corner", action="append", choices=CORNERS, help="corner(s) to plot (default: all four)")
     parser.add_argument("--all", action="store_true", help="also run the aero and suspension rigs")
-    parser.add_argument("--force", action="store_true", help="replace an existing output folder")
+    parser.add_argument("--force", action="store_true", help=FORCE_HELP)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -32,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from racesim.rigs import aero_rig, suspension_rig, tyre_rig
 
     car = load_car(args.car)
-    out = prepare_output_dir(Path(args.out), force=args.force)
+    out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.car,))
     paths = []
     for corner in args.corner or CORNERS:
         paths += tyre_rig.plot(car.tyres[corner], out, name=corner)

@@ -351,7 +351,9 @@ def read_cloud(path: str | Path, boundaries: str | Path | None, banking_sign: st
     table = _table(path, CLOUD_REQUIRED, ())
     pts = _xyz(table, CLOUD_REQUIRED)
     base = read_boundaries(boundaries, banking_sign=banking_sign)
-    return attrs.evolve(base, cloud=pts, fmt="cloud", file=str(path), has_heights=True)
+    sv = attrs.evolve(base, cloud=pts, fmt="cloud", file=str(path), has_heights=True)
+    check_magnitudes(sv)
+    return sv
 
 
 def read_survey(
@@ -373,7 +375,30 @@ def _check_count(c: np.ndarray, file: str | None) -> None:
         )
 
 
+#: largest coordinate magnitude of a survey, m (10 000 km: any projected or local frame of a real circuit)
+MAX_COORDINATE_M = 1e7
+#: longest circuit a survey may describe, m (the Nordschleife is 20.8 km)
+MAX_LENGTH_M = 100e3
+
+
+def check_magnitudes(sv: Survey) -> None:
+    """ConfigError when a coordinate is beyond :data:`MAX_COORDINATE_M` or the circuit longer than
+    :data:`MAX_LENGTH_M` (coordinates near 1.5e14 m made the fit try to allocate hundreds of TiB)."""
+    for name, pts in (("centre", sv.centre), ("left boundary", sv.left), ("right boundary", sv.right),
+                      ("cloud", sv.cloud)):  # fmt: skip
+        if pts is not None and pts.size and float(np.abs(pts).max()) > MAX_COORDINATE_M:
+            raise ConfigError(f"a {name} coordinate is beyond {MAX_COORDINATE_M:.0e} m", file=sv.file,
+                              expected="coordinates in metres of a local or projected frame",
+                              found=f"{float(np.abs(pts).max()):.3g} m", has_found=True)  # fmt: skip
+    length = sv.polyline_length()
+    if length > MAX_LENGTH_M:
+        raise ConfigError("the circuit is longer than a circuit can be", file=sv.file,
+                          expected=f"at most {MAX_LENGTH_M / 1e3:.0f} km (are the coordinates in metres?)",
+                          found=f"{length / 1e3:.3g} km", has_found=True)  # fmt: skip
+
+
 def _finish(sv: Survey) -> Survey:
+    check_magnitudes(sv)
     check_closure(sv)
     check_sides(sv)
     found = check_crossings(sv.centre, sv.left, sv.right, sv.file)

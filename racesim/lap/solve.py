@@ -53,6 +53,8 @@ LAP_IPOPT: dict = {
 JIT_MIN_POINTS = 600
 #: settings whose value may be ``auto`` (derived from the track: racesim.lap.track_defaults)
 AUTO_KEYS = ("intervals", "coarse_intervals", "qss_step", "jit")
+#: settings that count something: a fraction is refused, not truncated
+WHOLE_KEYS = ("intervals", "degree", "max_degree", "refine_passes", "max_iter")
 #: the line the quasi-steady guess runs on (``solver.guess_line``)
 GUESS_LINES = ("minimum_curvature", "centre")
 #: clearance (m) the minimum-curvature guess line keeps from each boundary beyond the car's half track
@@ -228,6 +230,9 @@ def solver_options(data: Any, file: str | None, key: str) -> SolverOptions:
             isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value) or value <= 0
         ):
             expected = "auto or a finite number > 0" if name in AUTO_KEYS else "a finite number > 0"
+            raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected=expected, found=value)
+        if value is not None and name in WHOLE_KEYS and value != int(value):  # 30.5 intervals is not 30
+            expected = "auto or a whole number" if name in AUTO_KEYS else "a whole number"
             raise ConfigError("bad value", file=file, key=f"{key}.{name}", expected=expected, found=value)
     value = data.get("slide_limit")
     if value is not None and (

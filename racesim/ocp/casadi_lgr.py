@@ -34,6 +34,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar
 
+import attrs
 import numpy as np
 
 from racesim.ocp.backend import OCPBackend
@@ -94,6 +95,28 @@ COLD_START_OPTIONS: dict[str, Any] = {"ipopt.mu_strategy": "adaptive", "ipopt.mu
 #: 60-interval level on a 4.3 km road course ran 1500 iterations at a constraint violation near 1)
 CONTINUATION_MAX_ITER = 400
 
+#: constraint violation (scaled, order-one units: :meth:`LGRTranscription.violation`) at which an iterate
+#: counts as feasible, a start for the restart after a breakdown
+FEASIBLE_VIOLATION = 1e-4
+#: a solve that breaks down (:data:`BREAKDOWNS`) after passing through feasible iterates is started again, with
+#: their multipliers, from the one of lowest cost, for at most this many iterations (a breakdown with no
+#: feasible iterate is solved again from the guess with :data:`RESTART_OPTIONS`). On Silverstone
+#: (5.9 km, 310 intervals) the cold start had settled to J 136.34 by iteration 413, its iterates
+#: feasible one step and 0.6 off the next around a fast S-bend; from the best of them the warm
+#: start converged in 181 iterations (J 136.306); an earlier run of the same solve wandered at
+#: mu = 1e-3 to ``Infeasible_Problem_Detected`` after 1089 iterations.
+RESTART_MAX_ITER = 1000
+#: IPOPT options of a restart from the guess after a breakdown with no feasible iterate: the adaptive barrier
+#: never falls back to its monotone mode. The breakdowns came after that fallback (the barrier parameter
+#: raised from 1e-5 back to 1e-3 and held there, where IPOPT wandered with huge steps and watchdog
+#: iterations until it declared the problem infeasible): Sakhir (5.4 km) broke down after 1068
+#: iterations, and in the free mode the same cold start converged in 547 (J 131.738, lap 131.59 s).
+RESTART_OPTIONS: dict[str, Any] = {"ipopt.adaptive_mu_globalization": "never-monotone-mode"}
+#: the solver statuses that count as a breakdown, after which :data:`RESTART_MAX_ITER` applies (an iteration
+#: or time limit is the user's budget, not a breakdown: no restart after it)
+BREAKDOWNS = ("Infeasible_Problem_Detected", "Restoration_Failed", "Search_Direction_Becomes_Too_Small",
+              "Diverging_Iterates", "Error_In_Step_Computation", "Invalid_Number_Detected")  # fmt: skip
+
 
 class CasadiLGR(OCPBackend):
     """LGR collocation of the lap problem solved by a CasADi ``nlpsol`` plug-in (IPOPT by default)."""
@@ -141,6 +164,7 @@ class CasadiLGR(OCPBackend):
         self._interval_code: dict[str, dict[int, Any]] = {}
         #: build seconds of transcriptions no solve has reported yet (a kept one is not built again)
         self._unreported_build = 0.0
+        self._best: dict[str, Any] = {}
 
     # ----------------------------------------------------------------- options
     def default_options(self) -> dict[str, Any]:
@@ -220,6 +244,11 @@ class CasadiLGR(OCPBackend):
             else:
                 sol = self._solve_on(mesh, None, sol, p)
             history.append(_pass_record(sol))
+            if not sol.converged and not sol.incomplete and sol.status in BREAKDOWNS:
+                if self._best:
+                    sol = self._restart_from_best(sol, p, history)
+                elif number == 0 and warm_start is None:  # a cold start
+                    sol = self._restart_cold(sol, guess, p, history)
             if ref is None or sol.incomplete or not sol.converged:
                 break
             new = refine_mesh(mesh, sol.interval_errors, ref)
@@ -228,6 +257,41 @@ class CasadiLGR(OCPBackend):
             mesh = new
         assert sol is not None
         return _with_history(sol, history)
+
+    def _restart_from_best(self, failed: OCPSolution, p: np.ndarray, history: list[dict[str, Any]]) -> OCPSolution:
+        """The solve of ``failed``'s mesh again, warm from the best feasible iterate its solver passed (with its
+        multipliers), for at most :data:`RESTART_MAX_ITER` iterations; ``failed`` if that one did not converge
+        either and ended no better."""
+        best = self._best
+        self._say(
+            f"the solve did not converge ({failed.status} after {failed.iterations} iterations): starting again "
+            f"from its best feasible iterate (iteration {best['iteration']}, cost {best['f']:.6g}, constraint "
+            f"violation {best['violation']:.1e}) with its multipliers"
+        )
+        start = attrs.evolve(failed, w=best["x"], lam_x=best["lam_x"], lam_g=best["lam_g"])
+        again = self._solve_on(failed.mesh, None, start, p, max_iter=RESTART_MAX_ITER)
+        return self._better(failed, again, history)
+
+    def _restart_cold(
+        self, failed: OCPSolution, guess: InitialGuess | None, p: np.ndarray, history: list[dict[str, Any]]
+    ) -> OCPSolution:
+        """The cold solve of ``failed``'s mesh again from ``guess`` with IPOPT's barrier kept in its free mode
+        (:data:`RESTART_OPTIONS`), for at most :data:`RESTART_MAX_ITER` iterations: after a breakdown that
+        never passed a feasible iterate. ``failed`` if that one did not converge either and ended no better."""
+        self._say(
+            f"the solve did not converge ({failed.status} after {failed.iterations} iterations) and no iterate "
+            "was feasible: starting again from the guess, the barrier parameter kept in its free mode"
+        )
+        again = self._solve_on(failed.mesh, guess, None, p, max_iter=RESTART_MAX_ITER, extra=RESTART_OPTIONS)
+        return self._better(failed, again, history)
+
+    def _better(self, failed: OCPSolution, again: OCPSolution, history: list[dict[str, Any]]) -> OCPSolution:
+        """The restart ``again`` (recorded in ``history``) unless it ended less feasible than ``failed``."""
+        history.append({**_pass_record(again), "restart": True})
+        if again.converged or again.incomplete or again.max_violation <= failed.max_violation:
+            return again
+        self._say("the restart did not converge either; keeping the first solve's last iterate")
+        return failed
 
     def _say(self, line: str) -> None:
         if self.progress is not None:
@@ -316,18 +380,25 @@ class CasadiLGR(OCPBackend):
         p: np.ndarray,
         *,
         max_iter: int | None = None,
+        extra: Mapping[str, Any] | None = None,
     ) -> OCPSolution:
-        """One NLP solve on ``mesh``; ``max_iter`` caps the iterations below the backend's own limit."""
+        """One NLP solve on ``mesh``; ``max_iter`` caps the iterations below the backend's own limit, ``extra``
+        options go over the start's (for a restart: :data:`RESTART_OPTIONS`)."""
         nlp = self.transcribe(mesh)
         start = self._start(nlp, guess, warm)
         options = {**self.default_options(), **start.pop("options"), **self.options}
+        if extra and self.nlp_solver == "ipopt":
+            options.update(extra)
         if max_iter is not None and self.nlp_solver == "ipopt":
             options["ipopt.max_iter"] = min(int(options.get("ipopt.max_iter", max_iter)), max_iter)
         if self.derivatives == "interval":
             options.update(nlp.derivative_options(self.nlp_solver))
         args = {"lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg, "p": nlp.parameter_values(p), **start}
         out = run_nlpsol(self.nlp_solver, nlp.nlp, options, args, violation=nlp.violation, progress=self.progress,
-                         solver_cache=self._solvers)  # fmt: skip
+                         solver_cache=self._solvers, feasible=FEASIBLE_VIOLATION)  # fmt: skip
+        best = out.get("best") or {}
+        #: the best feasible iterate of this solve, when it is not the start (for :meth:`_restart_from_best`)
+        self._best = best if best and best["iteration"] > 0 else {}
         w = out["x"]
         X, U, Z = nlp.unpack(w)
         g = out.get("g")

@@ -4,7 +4,9 @@
   CasADi print stream and each iteration line handed to ``progress`` (a callable taking a str);
   other solvers get a line made by the iteration callback (iter, objective, inf_pr).
 - Every iteration stores the current primal/dual iterate, so a failed or interrupted solve still
-  returns its last iterate.
+  returns its last iterate; it also keeps the best feasible one (the lowest objective among the
+  iterates whose constraint violation is at most ``feasible``), from which a failed solve can be
+  started again (:meth:`racesim.ocp.casadi_lgr.CasadiLGR.solve`).
 - SIGINT (Ctrl-C) or SIGTERM during the solve sets a flag (the handler is installed for the solve only, main
   thread only); the iteration callback then asks the solver to stop, so it returns within one
   iteration. A ``KeyboardInterrupt`` raised by ``progress`` is treated the same way.
@@ -53,7 +55,16 @@ class _LineWriter(io.TextIOBase):
 class IterationRecorder(ca.Callback):
     """CasADi iteration callback: records the iterate and stops the solver when asked."""
 
-    def __init__(self, nx: int, ng: int, np_: int, *, line: Callable[[int], None] | None) -> None:
+    def __init__(
+        self,
+        nx: int,
+        ng: int,
+        np_: int,
+        *,
+        line: Callable[[int], None] | None,
+        violation: Callable[[np.ndarray, np.ndarray], float] | None = None,
+        feasible: float = 0.0,
+    ) -> None:
         ca.Callback.__init__(self)
         self.nx, self.ng, self.np_ = nx, ng, np_
         self.line = line
@@ -62,7 +73,15 @@ class IterationRecorder(ca.Callback):
         self.count = 0
         #: last iterate as CasADi DMs (converted to numpy only when used: keeps the callback cheap)
         self.last: dict[str, Any] = {}
+        #: constraint violation (scaled units) of an iterate that counts as feasible, and the function measuring it
+        self.violation, self.feasible = violation, feasible
+        #: the feasible iterate of lowest objective so far (numpy arrays, plus ``iteration`` and ``violation``)
+        self.best: dict[str, Any] = {}
         self.construct("racesim_iteration", {})
+
+    def reset(self) -> None:
+        """Ready for another solve."""
+        self.count, self.stop, self.interrupted, self.last, self.best = 0, False, False, {}, {}
 
     def get_n_in(self) -> int:
         return ca.nlpsol_n_out()
@@ -86,12 +105,25 @@ class IterationRecorder(ca.Callback):
         self.last = dict(zip(names, arg))
         it = self.count
         self.count += 1
+        if self.violation is not None:
+            self._keep_if_best(it)
         if self.line is not None:
             try:
                 self.line(it)
             except KeyboardInterrupt:
                 self.interrupted = True
         return [1 if (self.stop or self.interrupted) else 0]
+
+    def _keep_if_best(self, it: int) -> None:
+        f = float(self.last["f"])
+        if not np.isfinite(f) or ("f" in self.best and f >= self.best["f"]):
+            return
+        x, g = np.array(self.last["x"]).reshape(-1), np.array(self.last["g"]).reshape(-1)
+        assert self.violation is not None
+        v = self.violation(x, g)
+        if v <= self.feasible and np.all(np.isfinite(x)):
+            self.best = {"x": x, "g": g, "f": f, "lam_x": np.array(self.last["lam_x"]).reshape(-1),
+                         "lam_g": np.array(self.last["lam_g"]).reshape(-1), "iteration": it, "violation": v}  # fmt: skip
 
 
 @contextlib.contextmanager
@@ -120,11 +152,14 @@ def run_nlpsol(
     violation: Callable[[np.ndarray, np.ndarray], float],
     progress: Callable[[str], None] | None = None,
     solver_cache: dict[str, Any] | None = None,
+    feasible: float | None = None,
 ) -> dict[str, Any]:
     """Build (or reuse from ``solver_cache``) and run one ``nlpsol``; return the result dict.
 
     Keys: x, f, g, lam_x, lam_g (last iterate if the solver failed or stopped), status, success,
-    interrupted, iterations, stats, build_time (nlpsol construction; 0 for a cached solver), solve_time.
+    interrupted, iterations, stats, build_time (nlpsol construction; 0 for a cached solver), solve_time,
+    and ``best``: with ``feasible`` (a constraint violation in the units of ``violation``), the feasible
+    iterate of lowest objective (x, g, f, lam_x, lam_g, iteration, violation; empty if there was none).
     """
     nx = int(nlp["x"].numel())
     ng = int(nlp["g"].numel())
@@ -139,7 +174,8 @@ def run_nlpsol(
             with contextlib.redirect_stdout(real_stdout):
                 progress(f"{it:4d}  {float(rec['f']): .10e}  {inf:.2e}")
 
-    recorder = IterationRecorder(nx, ng, np_, line=own_line)
+    keep = {"violation": violation, "feasible": feasible} if feasible is not None else {}
+    recorder = IterationRecorder(nx, ng, np_, line=own_line, **keep)
     opts = dict(options)
     opts["iteration_callback"] = recorder
     opts.setdefault("print_time", False)
@@ -156,7 +192,7 @@ def run_nlpsol(
                 recorder.interrupted = True
 
     t0 = time.perf_counter()
-    key = plugin + repr(sorted((k, repr(v)) for k, v in options.items()))
+    key = plugin + repr(sorted((k, repr(v)) for k, v in options.items())) + repr(feasible)
     writer = _LineWriter(sink)
     with contextlib.redirect_stdout(writer):
         solver = None if solver_cache is None else solver_cache.get(key)
@@ -169,7 +205,7 @@ def run_nlpsol(
             solver, recorder_cached = solver
             recorder = recorder_cached
             built = 0.0
-            recorder.count, recorder.stop, recorder.interrupted, recorder.last = 0, False, False, {}
+            recorder.reset()
             recorder.line = own_line
         t1 = time.perf_counter()
         with _sigint_sets(recorder), heap_workspace():
@@ -204,4 +240,5 @@ def run_nlpsol(
     out["build_time"] = built
     out["solve_time"] = t2 - t1
     out["log"] = lines
+    out["best"] = recorder.best
     return out

@@ -227,11 +227,15 @@ class SteadyStates:
         maximise: bool = True,
         guess: np.ndarray | None = None,
         y0: float | None = None,
+        relax: bool | None = None,
     ) -> dict[str, Any]:
         """One station: the apex speed (``speed=None``) or the extreme acceleration at ``speed``.
 
         ``maximise`` picks the largest acceleration (else the most negative). Returns the
         steady state ``w``, the result ``y`` (m/s or m/s^2) and IPOPT's success flag.
+        An acceleration solve imposes every station row (``relax=False``), only the powertrain's
+        (``relax=True``: the station is then listed in ``relaxed``), or, by default, every row first
+        and the powertrain's only if that fails.
         """
         free_speed = speed is None
         if guess is None:
@@ -256,20 +260,24 @@ class SteadyStates:
         y0 = (60.0 if free_speed else 0.0) / scale if y0 is None else y0 / scale
         x0 = np.concatenate([guess / self.w_nominal, [y0]])
         g_lo, g_hi = self.g_lower.copy(), self.g_upper.copy()
-        two_tries = not free_speed and self.apex_free.any()
-        for relax in (False, True) if two_tries else (free_speed,):
+        differ = not free_speed and bool(self.apex_free.any())
+        if not differ:
+            tries: tuple[bool, ...] = (free_speed,)
+        else:
+            tries = (False, True) if relax is None else (bool(relax),)
+        for relax in tries:
             if relax:
                 g_lo[self.apex_free], g_hi[self.apex_free] = -np.inf, np.inf
             lbg = np.concatenate([np.zeros(self.n_res), g_lo])
             ubg = np.concatenate([np.zeros(self.n_res), g_hi])
-            solver = self._solver(free_speed, first_try=two_tries and not relax)
+            solver = self._solver(free_speed, first_try=differ and not relax)
             sol = solver(x0=x0, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
             ok = bool(solver.stats()["success"])
             if ok or relax:
                 break
         # an acceleration or braking solve with no steady state under the rows beyond the powertrain's
         # (Darlington's banking transitions under the splitter clearance) is solved again without them
-        if ok and relax and not free_speed:
+        if ok and relax and differ:
             self.relaxed.add(i)
         x = np.asarray(sol["x"]).ravel()
         return {"w": x[: self.nw] * self.w_nominal, "y": float(x[-1]) * scale, "success": ok}

@@ -54,8 +54,18 @@ class QSSResult:
 class _Envelope:
     """``a_max(i, u)`` / ``a_min(i, u)`` by steady-state solves, each accepted only if it is plausible.
 
-    Starts, in turn: the last accepted state of this pass (the neighbour station), the kinematic
-    guess, the apex state scaled to the speed. Plausible: IPOPT succeeded and, below the apex
+    Every start is first tried under all the station rows (:func:`racesim.qss.envelope.station_constraints`,
+    the splitter clearance included); only when none gives a plausible state is the station solved under
+    the powertrain's rows alone (it is then in ``SteadyStates.relaxed``). One start's failure is not
+    enough: braking from 95 m/s on Shanghai's back straight, the solve under the clearance failed from
+    the kinematic guess at 60-70 m/s (where -8.5 m/s^2 is feasible), and once a relaxed state (-14 to
+    -20 m/s^2, the splitter through its limit) was the neighbour's start, every station of the braking
+    zone after it was relaxed too, and the cold start of the lap problem stalled there.
+
+    Starts, in turn: the last state of this pass accepted under the same rows (the neighbour station),
+    the kinematic guess, the apex state scaled to the speed; a relaxed state is itself a last start under
+    all the rows (on a straight at 70 m/s that finds the clearance-limited braking the other starts
+    missed). Plausible: IPOPT succeeded and, below the apex
     speed (where the steady state ``a_x = 0`` exists), the largest acceleration is not negative
     and the most negative one not positive. A solve that is not plausible is a local optimum of
     the station NLP (seen on road courses: "a_max" = -10 m/s^2 at 15 m/s in a hairpin whose apex
@@ -69,12 +79,16 @@ class _Envelope:
         self.u_max = apex["speed"]
         #: stations (index) whose envelope solve found no plausible answer
         self.failed: set[int] = set()
-        self.previous: dict[bool, np.ndarray] = {}
+        #: the last accepted state by (maximise, relaxed)
+        self.previous: dict[tuple[bool, bool], np.ndarray] = {}
+        #: whether the acceleration solves have rows beyond the powertrain's (the two tiers of ``__call__``)
+        self.tiers = (False, True) if bool(np.any(ss.apex_free)) else (False,)
 
-    def _starts(self, i: int, u: float, maximise: bool) -> list[np.ndarray | None]:
+    def _starts(self, i: int, u: float, maximise: bool, relax: bool) -> list[np.ndarray | None]:
         scaled = self.apex_w[:, i].copy()
         scaled[0] *= u / self.u_max[i]
-        starts = [self.previous[maximise]] if maximise in self.previous else []
+        keys = [(maximise, relax)] + ([(maximise, False)] if relax else [])
+        starts = [self.previous[k] for k in keys if k in self.previous]
         return [*starts, None, scaled]
 
     def _plausible(self, i: int, u: float, r: dict[str, Any], maximise: bool) -> bool:
@@ -84,11 +98,19 @@ class _Envelope:
         return not below_apex or (r["y"] >= -PLAUSIBLE_TOL if maximise else r["y"] <= PLAUSIBLE_TOL)
 
     def __call__(self, i: int, u: float, maximise: bool) -> tuple[float, np.ndarray]:
-        for guess in self._starts(i, u, maximise):
-            r = self.ss.solve_station(i, speed=u, maximise=maximise, guess=guess)
-            if self._plausible(i, u, r, maximise):
-                self.previous[maximise] = r["w"]
-                return (r["y"], r["w"])
+        listed = i in self.ss.relaxed  # by an earlier solve at this station (the other pass)
+        for relax in self.tiers:
+            for guess in self._starts(i, u, maximise, relax):
+                r = self.ss.solve_station(i, speed=u, maximise=maximise, guess=guess, relax=relax)
+                if relax and self._plausible(i, u, r, maximise):  # a last start under every row: this state
+                    strict = self.ss.solve_station(i, speed=u, maximise=maximise, guess=r["w"], relax=False)
+                    if self._plausible(i, u, strict, maximise):
+                        if not listed:
+                            self.ss.relaxed.discard(i)
+                        r, relax = strict, False
+                if self._plausible(i, u, r, maximise):
+                    self.previous[(maximise, relax)] = r["w"]
+                    return (r["y"], r["w"])
         if maximise and u >= self.u_max[i] * (1.0 - 1e-9):
             # the largest acceleration at the apex speed is the apex state's zero (the apex is the
             # fastest steady state); IPOPT can fail on this degenerate NLP, but its answer is known

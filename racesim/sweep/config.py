@@ -17,6 +17,7 @@ section; ``racesim sweep SCENARIO.yaml`` then uses them.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -90,12 +91,22 @@ class SweepConfig:
     file: str | None = None
 
 
+#: most local Dask worker processes a sweep may start: four per core (each holds a model and a solver, about
+#: 0.3-1 GiB; 100000 of them made the machine swap and ignore Ctrl-C)
+MAX_WORKERS = 4 * (os.cpu_count() or 1)
+#: largest value of each whole-number setting
+HIGHEST = {"count": 100_000, "seed": 2**32 - 1, "point_max_iter": 1_000_000, "workers": MAX_WORKERS,
+           "threads_per_worker": 64, "best": 100_000}  # fmt: skip
+
+
 def _int(data: Mapping[str, Any], key: str, file: str | None, low: int) -> int | None:
     if key not in data or data[key] is None:
         return None
     value = data[key]
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise ConfigError("bad value", file=file, key=key, expected=f"a whole number >= {low}", found=value)
+    high = HIGHEST.get(key)
+    if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
+        span = f"from {low} to {high}" if high is not None else f">= {low}"
+        raise ConfigError("bad value", file=file, key=key, expected=f"a whole number {span}", found=value)
     return value
 
 

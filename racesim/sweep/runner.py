@@ -157,7 +157,27 @@ def run_sweep(
     log: Any = print,
     stream: TextIO = sys.stderr,
 ) -> SweepOutcome:
-    """Run (or resume) ``cfg`` into ``out``; returns the outcome (also on Ctrl-C: state 'interrupted')."""
+    """Run (or resume) ``cfg`` into ``out``; returns the outcome (also on Ctrl-C: state 'interrupted').
+
+    ``out`` is locked while the sweep runs and released, its files listed (:mod:`racesim.outdir`), when
+    this returns or raises."""
+    from racesim.outdir import finish_outputs
+
+    try:
+        return _run_sweep(cfg, out, force=force, solver_overrides=solver_overrides, log=log, stream=stream)
+    finally:
+        finish_outputs(out)
+
+
+def _run_sweep(
+    cfg: SweepConfig,
+    out: Path,
+    *,
+    force: bool,
+    solver_overrides: dict[str, Any] | None,
+    log: Any,
+    stream: TextIO,
+) -> SweepOutcome:
     from racesim.scenario import load_scenario
 
     scenario = load_scenario(cfg.scenario)
@@ -165,6 +185,7 @@ def run_sweep(
     paths = [d.path for d in cfg.dims]
     _spec.check_paths(car, paths, file=cfg.file)
     points = _spec.points(cfg.dims, cfg.method, count=cfg.count, seed=cfg.seed)
+    _spec.check_values(car, points, file=cfg.file)
     surface = cfg.surface or scenario.surface
     solver, notes = solver_settings(cfg, scenario, solver_overrides or {})
     for note in notes:

@@ -229,6 +229,29 @@ def parameter_vector(car: Any) -> np.ndarray:
     return np.array(proxy._parameter_vector(), dtype=float)
 
 
+def check_values(car: Any, pts: Sequence[Mapping[str, float]], *, file: str | None = None) -> None:
+    """Every value the points set is within its parameter's declared range (each path's smallest and largest
+    value applied alone): a ConfigError naming the sweep file, the path and the range, before any solve
+    (a ``brake_balance: 2.0`` was found only after the nominal solve, one failed point each)."""
+    span: dict[str, tuple[float, float]] = {}
+    for point in pts:
+        for path, value in point.items():
+            lo, hi = span.get(path, (value, value))
+            span[path] = (min(lo, value), max(hi, value))
+    for path, (lo, hi) in span.items():
+        for value in sorted({lo, hi}):
+            try:
+                apply(car, {path: value})
+            except ConfigError as exc:
+                raise ConfigError(
+                    f"a sweep value is out of the parameter's range ({exc.reason})",
+                    file=file,
+                    key=path,
+                    expected=exc.expected,
+                    found=value,
+                ) from None
+
+
 def apply(car: Any, values: Mapping[str, float]) -> Any:
     """``car`` with every ``car.<path>`` of ``values`` replaced (raises ConfigError on a bad value)."""
     for path, value in values.items():

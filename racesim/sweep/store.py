@@ -61,7 +61,7 @@ class Store:
         classes); parts written under another point set-up (``plan["key"]``, e.g. another
         ``point_max_iter``) stay in the folder but do not count.
         """
-        from racesim.outdir import prepare_output_dir
+        from racesim.outdir import prepare_output_dir, resume_output_dir
 
         old = self.read_plan()
         if old is not None and not force:
@@ -71,6 +71,7 @@ class Store:
                     "replace it, or choose another --out)",
                     file=self.path,
                 )
+            resume_output_dir(self.path)
         else:
             prepare_output_dir(self.path, force=force)
         self.parts.mkdir(parents=True, exist_ok=True)

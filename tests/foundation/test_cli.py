@@ -10,7 +10,7 @@ import pytest
 
 from racesim.cli import main
 from racesim.errors import ConfigError
-from racesim.outdir import prepare_output_dir
+from racesim.outdir import finish_outputs, prepare_output_dir
 
 
 def _run(*args):
@@ -53,9 +53,11 @@ def test_bad_arguments_exit_2():
 def test_output_folder_needs_force_and_keeps_foreign_files(tmp_path):
     out = prepare_output_dir(tmp_path / "run", force=False)
     (out / "result.json").write_text("{}")
+    finish_outputs()
     with pytest.raises(ConfigError, match="--force"):
         prepare_output_dir(out, force=False)
     fresh = prepare_output_dir(out, force=True)
+    finish_outputs()
     assert not (fresh / "result.json").exists()
     foreign = tmp_path / "mine"
     foreign.mkdir()

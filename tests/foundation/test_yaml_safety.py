@@ -106,3 +106,47 @@ def car_file_data():
     from pathlib import Path
 
     return yaml.safe_load((Path(__file__).resolve().parents[2] / "cars" / "nascar_cup.yaml").read_text())
+
+
+def _check(path):
+    from racesim.cli import main
+
+    return main(["check", str(path)])
+
+
+def test_a_key_written_twice_is_refused_with_both_lines(tmp_path, car_file, capsys):
+    text = car_file.read_text()
+    line = next(ln for ln in text.splitlines() if ln.strip().startswith("k_fr:"))
+    bad = tmp_path / "car.yaml"
+    bad.write_text(text.replace(line, f"{line}\n{line.split(':')[0]}: 1.0e3", 1))
+    assert _check(bad) == 2
+    err = capsys.readouterr().err
+    first = text.splitlines().index(line) + 1
+    assert str(bad) in err and "key 'k_fr' appears twice" in err and f"lines {first} and {first + 1}" in err
+    assert err.count("\n") == 1
+    assert _check(car_file) == 0  # the shipped file has no such key
+
+
+def test_a_merged_key_may_be_overridden():
+    assert yamlio.loads("base: &b {k: 1, m: 2}\nthis:\n  <<: *b\n  k: 3\n")["this"] == {"k": 3, "m": 2}
+
+
+@pytest.mark.parametrize(("value", "what"), [("190:20:30", "base-60"), ("410_135", "'_' separators"),
+                                             ("4.1_0e5", "'_' separators")])  # fmt: skip
+def test_base_60_numbers_and_digit_separators_are_refused(tmp_path, car_file, capsys, value, what):
+    text = car_file.read_text()
+    line = next(ln for ln in text.splitlines() if ln.strip().startswith("p_max:"))
+    bad = tmp_path / "car.yaml"
+    bad.write_text(text.replace(line, line.split(":")[0] + f": {value}", 1))
+    assert _check(bad) == 2
+    err = capsys.readouterr().err
+    assert what in err and value in err and str(bad) in err
+    assert yamlio.loads(f"name: '{value}'\n") == {"name": value}  # quoted, it is text
+
+
+def test_a_csv_number_with_digit_separators_is_refused():
+    from racesim.csvio import parse_csv
+
+    assert parse_csv("a,b\n1000,2\n").column("a")[0] == 1000.0
+    with pytest.raises(ConfigError, match=r"line 2, column 1 \('a'\): bad value.*1_000"):
+        parse_csv("a,b\n1_000,2\n", file="t.csv")

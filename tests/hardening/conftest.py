@@ -1,11 +1,11 @@
-"""Hardening suite: prints how many fuzz inputs were tried (none escaped, or a test failed)."""
+"""Hardening suite: each test starts with the default registry mode (the fuzz-input count is printed by
+tests/conftest.py)."""
 
 from __future__ import annotations
 
 import pytest
 
 from racesim import registry
-from tests.hardening.fuzzcount import TRIED
 
 
 @pytest.fixture(autouse=True)
@@ -14,12 +14,3 @@ def _module_paths_allowed():
     registry.set_registry_only(None)  # type: ignore[arg-type]
     yield
     registry.set_registry_only(None)  # type: ignore[arg-type]
-
-
-def pytest_terminal_summary(terminalreporter, exitstatus, config):
-    if not TRIED:
-        return
-    total = sum(TRIED.values())
-    parts = ", ".join(f"{k} {v}" for k, v in sorted(TRIED.items()))
-    verdict = "none escaped" if exitstatus == 0 else "SOME TESTS FAILED"
-    terminalreporter.write_line(f"racesim hardening: {total} fuzz inputs tried ({parts}); {verdict}")

@@ -58,3 +58,20 @@ def test_sigterm_while_building_exits_130_and_writes_no_solution(tmp_path):
     assert run.proc.returncode == 130
     assert "Traceback" not in run.proc.stderr.read()
     assert not (out / "summary.json").exists() and not (out / "solution.csv").exists()
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signal_during_the_initial_guess_stops_the_solve(tmp_path, signum):
+    """A signal while the quasi-steady guess runs its station solves (inside IPOPT, where CasADi turns a
+    KeyboardInterrupt into a failed station) stops the command: before, the guess went on, the lap was
+    solved in full and only then did the command exit 130."""
+    scenario = _scenario(tmp_path, qss_step=10.0)  # the guess runs for several seconds
+    out = tmp_path / "out"
+    run = Run(["solve", str(scenario), "--out", str(out)], ready="initial guess: ")
+    took = run.signal_when_ready(signum)
+    err = run.proc.stderr.read()
+    assert took < STOP_WITHIN, err
+    assert run.proc.returncode == 130 and "Traceback" not in err and "interrupted" in err, err
+    text = "".join(run.lines)
+    assert "the guess took" not in text and "-- solve" not in text, text  # neither the guess nor the solve ran on
+    assert sorted(p.name for p in out.iterdir()) == [".racesim-output"]  # nothing half-done was written

@@ -57,6 +57,7 @@ class Run:
 def _stale(out: Path) -> Path:
     outdir.prepare_output_dir(out, force=False)
     (out / "stale_from_an_older_run.csv").write_text("old")
+    outdir.finish_outputs()  # the older run ended: its marker lists the file
     return out
 
 

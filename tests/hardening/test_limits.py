@@ -66,7 +66,7 @@ def test_alias_bomb_refused_by_every_loader(bomb, entry):
 
 @pytest.mark.parametrize("entry", sorted(ENTRY_POINTS))
 def test_oversize_file_refused_by_every_loader(oversize, entry):
-    with pytest.raises(ConfigError, match=r"big.yaml: file larger than the 0 MiB limit"):
+    with pytest.raises(ConfigError, match=r"big.yaml: file larger than the 4 KiB limit"):
         ENTRY_POINTS[entry](oversize)
 
 
@@ -251,3 +251,55 @@ def test_csv_non_utf8_and_empty(tmp_path):
     for load in (csvio.read_csv, telemetry.load_lap_csv):
         with pytest.raises(ConfigError, match="header"):
             load(p)
+
+
+@pytest.mark.parametrize("command", ["check", "fit-track", "fit-aero"])
+@pytest.mark.parametrize("special", ["/dev/zero", "/dev/urandom", "fifo", "loop"])
+def test_special_files_are_refused_not_read(tmp_path, capsys, command, special):
+    """A device, a FIFO or a symbolic-link loop: exit 2 at once (no unbounded read, no hang, no traceback)."""
+    import os
+
+    from racesim.cli import main
+
+    if special == "fifo":
+        path = tmp_path / "pipe.csv"
+        os.mkfifo(path)
+    elif special == "loop":
+        path = tmp_path / "a.yaml"
+        path.symlink_to(tmp_path / "b.yaml")
+        (tmp_path / "b.yaml").symlink_to(path)
+    else:
+        path = special
+    argv = {"check": ["check", str(path)], "fit-track": ["fit-track", str(path), "--format", "tum", "--out",
+            str(tmp_path / "t.yaml")], "fit-aero": ["fit-aero", str(path), "--out", str(tmp_path / "a.yaml")]}  # fmt: skip
+    assert main(argv[command]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and err.count("\n") == 1
+    assert "not a regular file" in err or "symbolic link" in err
+
+
+def test_the_yaml_size_limit_is_what_real_files_need_and_parses_in_seconds(tmp_path):
+    """The limit is 30x the largest real track (0.12 MB); a file just under it parses in seconds (at the old
+    20 MiB limit a 4 MB file took 27 s and 744 MB)."""
+    import time
+
+    assert 2 * 1024 * 1024 <= yamlio.MAX_BYTES <= 8 * 1024 * 1024
+    row = "  - [0.123456, 1.234567, 2.345678, 3.456789]\n"
+    text = "grid:\n" + row * ((yamlio.MAX_BYTES - 100) // len(row))
+    t0 = time.process_time()
+    assert len(yamlio.loads(text)["grid"]) > 50_000
+    assert time.process_time() - t0 < 60.0  # CPU seconds: a bound far above the few it takes, not a timing test
+    with pytest.raises(ConfigError, match="limit"):
+        yamlio.loads(text + row * 1000)
+
+
+def test_survey_coordinates_of_impossible_size_are_refused(tmp_path, capsys):
+    from racesim.cli import main
+
+    survey = tmp_path / "far.csv"
+    rows = [f"{1.5e14 + 100.0 * __import__('math').cos(a / 20):.6f},{100.0 * __import__('math').sin(a / 20):.6f},5,5"
+            for a in range(126)]  # fmt: skip
+    survey.write_text("# x_m,y_m,w_tr_right_m,w_tr_left_m\n" + "\n".join(rows) + "\n")
+    assert main(["fit-track", str(survey), "--out", str(tmp_path / "t.yaml"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "beyond 1e+07 m" in err and "1.5e+14" in err and err.count("\n") == 1

@@ -21,6 +21,7 @@ def test_existing_results_need_force(tmp_path, capsys, command):
     out = tmp_path / "out"
     outdir.prepare_output_dir(out, force=False)
     (out / "summary.json").write_text('{"old": true}')
+    outdir.finish_outputs()
     assert main([*COMMANDS[command], "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "--force" in err and err.count("\n") == 1
@@ -48,13 +49,16 @@ def test_out_that_is_a_file_is_refused(tmp_path, capsys, command):
 def test_folder_holding_only_the_marker_is_reusable(tmp_path):
     """A run that failed before writing anything leaves only the marker: the next run may use the folder."""
     out = outdir.prepare_output_dir(tmp_path / "out", force=False)
+    outdir.finish_outputs()
     assert outdir.prepare_output_dir(out, force=False) == out
+    outdir.finish_outputs()
 
 
 def test_demo_force_replaces_everything(tmp_path, capsys):
     out = tmp_path / "out"
     outdir.prepare_output_dir(out, force=False)
     (out / "stale_from_old_run.csv").write_text("old")
+    outdir.finish_outputs()
     assert main(["demo", str(SCENARIO), "--quick", "--out", str(out), "--force"]) == 0
     names = sorted(p.name for p in out.iterdir())
     assert names == [".racesim-output", "recording.rrd", "setup.json"]

@@ -22,6 +22,7 @@ def _old_run(out, **files):
     for name, text in files.items():
         (out / name).parent.mkdir(parents=True, exist_ok=True)
         (out / name).write_text(text)
+    outdir.finish_outputs()  # the old run ended: its marker lists these files
     return out
 
 
@@ -60,8 +61,11 @@ def test_sweep_store_force_replaces_and_resume_keeps_only_its_points(tmp_path):
     store.write_part("m1", {"point": "p1", "lap_time_s": 30.0})
     store.write_part("m0", {"point": "p0", "lap_time_s": 31.0})  # another point set-up of the same model
     (out / "results.parquet").write_text("old table")
+    outdir.finish_outputs()  # each open below is a run of its own
     assert set(Store(out).open(plan, force=False)) == {"p1"}  # resume: only this plan's points count
+    outdir.finish_outputs()
     assert set(Store(out).open({"model_key": "m1", "key": "m1"}, force=True)) == set()
+    outdir.finish_outputs()
     assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*")) == [".racesim-output", "parts", "sweep.json"]
 
 
@@ -104,3 +108,11 @@ def test_tyre_rig_uses_the_marker(tmp_path, capsys):
     (mine / "notes.txt").write_text("precious")
     assert main(["tyre-rig", str(CAR), "--corner", "fr", "--out", str(mine), "--force"]) == 2
     assert (mine / "notes.txt").read_text() == "precious"
+
+
+@pytest.mark.slow
+def test_report_into_the_results_it_reads_is_refused(sim_folder, capsys):
+    before = sorted(p.name for p in sim_folder.iterdir())
+    assert main(["report", str(sim_folder), "--out", str(sim_folder), "--force"]) == 2
+    assert "also an input" in capsys.readouterr().err
+    assert sorted(p.name for p in sim_folder.iterdir()) == before

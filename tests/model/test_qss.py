@@ -123,3 +123,22 @@ def test_hardest_braking_keeps_the_splitter_off_the_road(car, monkeypatch):
     harder = free.solve_station(0, speed=55.0, maximise=False)
     assert harder["success"] and harder["y"] < braking["y"]
     assert _clearance(model, free, harder["w"], 55.0) < -1e-3
+
+
+def test_braking_from_top_speed_holds_the_clearance_all_the_way_down(car):
+    """The braking envelope at falling speeds on a straight, as the backward pass asks for it: every state
+    holds the splitter clearance (none solved without it). A strict solve that fails from one start is
+    tried from the others, the neighbour's strict state and a relaxed state among them: on Shanghai's back
+    straight the solve under the clearance failed from the kinematic guess at 60-70 m/s, and every
+    station after the first relaxed one was relaxed too (-14 to -20 m/s^2, the splitter through its limit),
+    which stalled the lap problem's cold start there."""
+    from racesim.qss.profile import _Envelope
+
+    model = CarOnTrack(car, ring(50_000.0, 0.0, n=16))
+    ss = SteadyStates(model, np.array([100.0]))
+    env = _Envelope(ss, ss.apex_speed())
+    for speed in (90.0, 80.0, 75.0, 70.0, 65.0, 60.0, 55.0):
+        decel, w = env(0, speed, False)
+        assert 0 not in ss.relaxed, speed
+        assert -11.0 < decel < -9.0, speed
+        assert _clearance(model, ss, w, speed) >= -1e-6, speed

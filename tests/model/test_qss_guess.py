@@ -16,11 +16,15 @@ from tests.model.test_car_on_track import ring
 class _Stations:
     """A stand-in for SteadyStates whose station solves answer from a script, per call."""
 
+    #: no station rows beyond the powertrain's: one tier of solves (see test_qss for the two tiers)
+    apex_free = np.zeros(1, dtype=bool)
+
     def __init__(self, answers):
         self.answers = list(answers)
         self.calls = []
+        self.relaxed = set()
 
-    def solve_station(self, i, *, speed, maximise, guess=None):
+    def solve_station(self, i, *, speed, maximise, guess=None, relax=None):
         self.calls.append(guess)
         y, ok = self.answers.pop(0)
         return {"w": np.full(3, float(len(self.calls))), "y": y, "success": ok}

@@ -277,3 +277,74 @@ def test_a_continuation_level_that_does_not_converge_is_said_and_hands_on_its_be
     # started from the coarse iterate: the fine pass began less infeasible than a start from the guess
     cold = CasadiLGR(pb, transcription=Radau(4, 40)).solve()
     assert sol.start_violation < cold.start_violation
+
+
+def test_a_solve_that_breaks_down_starts_again_from_its_best_feasible_iterate(monkeypatch) -> None:
+    """After a breakdown (here the first solve is cut short and its status made ``Restoration_Failed``), the
+    mesh is solved again from the feasible iterate of lowest cost, with its multipliers, and the restart is
+    said and recorded; it reaches the direct solve's optimum."""
+    from racesim.ocp import casadi_lgr
+
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3)
+    direct = CasadiLGR(pb, transcription=Radau(4, 30)).solve()
+    real = casadi_lgr.run_nlpsol
+    calls: list[tuple[dict, dict]] = []
+
+    def breaks_down_once(plugin, nlp, options, args, **kw):
+        first = not calls
+        out = real(plugin, nlp, {**options, "ipopt.max_iter": 6} if first else options, args, **kw)
+        calls.append((args, out))
+        if first:
+            out["success"], out["status"] = False, "Restoration_Failed"
+        return out
+
+    monkeypatch.setattr(casadi_lgr, "run_nlpsol", breaks_down_once)
+    lines: list[str] = []
+    sol = CasadiLGR(pb, transcription=Radau(4, 30), progress=lines.append).solve()
+    (_, first), (again, _) = calls
+    best = first["best"]
+    assert 0 < best["iteration"] <= 6 and best["violation"] <= casadi_lgr.FEASIBLE_VIOLATION
+    np.testing.assert_array_equal(again["x0"], best["x"])
+    np.testing.assert_array_equal(again["lam_g0"], best["lam_g"])
+    assert sol.converged and sol.J == pytest.approx(direct.J, rel=1e-8)
+    assert [h.get("restart", False) for h in sol.history] == [False, True]
+    assert sol.iterations == first["iterations"] + sol.history[1]["iterations"]
+    assert any("starting again from its best feasible iterate (iteration" in line for line in lines)
+
+
+def test_a_solve_stopped_by_its_iteration_limit_is_not_started_again() -> None:
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3)
+    sol = CasadiLGR(pb, transcription=Radau(4, 30), options={"ipopt.max_iter": 6}).solve()
+    assert sol.status == "Maximum_Iterations_Exceeded" and len(sol.history) == 1 and sol.iterations == 6
+
+
+def test_a_breakdown_with_no_feasible_iterate_starts_again_from_the_guess_in_the_free_barrier_mode(monkeypatch) -> None:
+    """No feasible iterate to start from (the first solve is cut after one iteration and made to break down):
+    the mesh is solved again from the same guess, with IPOPT's adaptive barrier kept in its free mode."""
+    from racesim.ocp import casadi_lgr
+
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3)
+    direct = CasadiLGR(pb, transcription=Radau(4, 30)).solve()
+    real = casadi_lgr.run_nlpsol
+    calls: list[tuple[dict, dict, dict]] = []
+
+    def breaks_down_at_once(plugin, nlp, options, args, **kw):
+        first = not calls
+        out = real(plugin, nlp, {**options, "ipopt.max_iter": 1} if first else options, args, **kw)
+        calls.append((options, args, out))
+        if first:
+            out["success"], out["status"], out["best"] = False, "Restoration_Failed", {}
+        return out
+
+    monkeypatch.setattr(casadi_lgr, "run_nlpsol", breaks_down_at_once)
+    lines: list[str] = []
+    sol = CasadiLGR(pb, transcription=Radau(4, 30), progress=lines.append).solve()
+    (opts0, args0, _), (opts1, args1, _) = calls
+    np.testing.assert_array_equal(args1["x0"], args0["x0"])  # the guess again, not the failed iterate
+    assert "lam_g0" not in args1
+    assert opts1["ipopt.adaptive_mu_globalization"] == "never-monotone-mode"
+    assert "ipopt.adaptive_mu_globalization" not in opts0
+    assert opts1["ipopt.max_iter"] == casadi_lgr.RESTART_MAX_ITER
+    assert sol.converged and sol.J == pytest.approx(direct.J, rel=1e-8)
+    assert [h.get("restart", False) for h in sol.history] == [False, True]
+    assert any("no iterate was feasible: starting again from the guess" in line for line in lines)

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import hashlib
+import os
+import subprocess
+import sys
+
 import casadi as ca
 import pytest
 
@@ -34,3 +39,46 @@ def test_compiled_library_is_cached_and_evaluates(tmp_path, monkeypatch):
     assert len(libs) == 1 and not list((tmp_path / "jit").glob(".*"))  # no temporary left behind
     compile_functions([_square()], kind="jit", prefix="sq", flags=("-O1",))
     assert list((tmp_path / "jit").glob("sq_*.so")) == libs
+
+
+@pytest.mark.parametrize("damage", ["truncated", "garbage", "no_record"])
+def test_a_damaged_cached_library_is_built_again_not_loaded(tmp_path, monkeypatch, damage):
+    """A cached library whose content is not the one recorded beside it (truncated, overwritten, or without
+    the record) is built again: loading a truncated one killed the solve with SIGBUS."""
+    monkeypatch.setenv("RACESIM_CACHE_DIR", str(tmp_path))
+    compile_functions([_square()], kind="ocp", prefix="lgr", flags=("-O1",))
+    (lib,) = (tmp_path / "ocp").glob("*.so")
+    record = lib.with_name(lib.name + ".sha256")
+    good = lib.read_bytes()
+    assert record.read_text().strip() == hashlib.sha256(good).hexdigest()
+    if damage == "truncated":
+        lib.write_bytes(good[: len(good) // 3])
+    elif damage == "garbage":
+        lib.write_bytes(b"\x7fELF not a library" * 100)
+    else:
+        record.unlink()
+    # in a child process: loading the damaged file, were it loaded, may kill the process
+    code = (
+        "import casadi as ca\nfrom racesim.codegen import compile_functions\n"
+        "x = ca.SX.sym('x')\nf = ca.Function('racesim_test_square', [x], [x * x])\n"
+        "(g,) = compile_functions([f], kind='ocp', prefix='lgr', flags=('-O1',))\nprint(float(g(3.0)))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "RACESIM_CACHE_DIR": str(tmp_path)})  # fmt: skip
+    assert done.returncode == 0 and done.stdout.strip() == "9.0", done.stderr
+    assert record.read_text().strip() == hashlib.sha256(lib.read_bytes()).hexdigest()  # rebuilt and recorded
+
+
+def test_loading_a_fast_math_library_keeps_subnormal_numbers(tmp_path):
+    """A library compiled with ``-ffast-math`` (the simulator's default flags) must not switch the whole process
+    to flush-to-zero: it is linked without the flags (in a child process, as the mode cannot be undone)."""
+    code = (
+        "import casadi as ca, numpy as np\nfrom racesim.codegen import compile_functions\n"
+        "x = ca.SX.sym('x')\nf = ca.Function('racesim_test_square', [x], [x * x])\n"
+        "(g,) = compile_functions([f], kind='jit', prefix='fm', flags=('-O3', '-ffast-math'))\n"
+        "assert float(g(3.0)) == 9.0\nprint(float(np.float64(5e-324) * 1.0) > 0.0)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "RACESIM_CACHE_DIR": str(tmp_path)})  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "True"  # the smallest subnormal survives a multiplication

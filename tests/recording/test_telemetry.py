@@ -124,7 +124,7 @@ def test_size_and_row_limits(tmp_path, monkeypatch):
         load_lap_csv(path)
     assert info.value.key == "row 12"  # header on line 1, the 11th data row on line 12
     monkeypatch.setattr(telemetry, "MAX_BYTES", 50)
-    with pytest.raises(ConfigError, match="MiB limit"):
+    with pytest.raises(ConfigError, match="larger than the 50 bytes limit"):
         load_lap_csv(path)
     with pytest.raises(ConfigError, match="file not found"):
         load_lap_csv(tmp_path / "missing.csv")

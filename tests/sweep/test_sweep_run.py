@@ -2,13 +2,12 @@
 
 The nominal-value point must reproduce the nominal lap (same NLP, same parameters, warm start
 from the nominal optimum); a changed spring rate must change the lap (the new parameter vector
-reaches the built NLP); a negative spring rate is recorded as an error naming the parameter.
+reaches the built NLP); a negative spring rate is refused before any solve, naming the parameter.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import shutil
 import signal
 import subprocess
@@ -64,7 +63,7 @@ def first(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("sweep")
     sc = _scenario(tmp)
     out = tmp / "out"
-    proc = subprocess.run(_cmd(sc, out, "50750,-1000,55e3"), capture_output=True, text=True, timeout=400)
+    proc = subprocess.run(_cmd(sc, out, "50750,55e3"), capture_output=True, text=True, timeout=400)
     return sc, out, proc
 
 
@@ -75,11 +74,11 @@ def _rows(out: Path) -> dict[float, dict]:
 def test_sweep_results_table_best_and_plot(first):
     _, out, proc = first
     assert proc.returncode == 0, proc.stderr
-    assert "sweep 3/3 done, 1 failed" in proc.stderr  # progress line
+    assert "sweep 2/2 done, 0 failed" in proc.stderr  # progress line
     nominal = json.loads((out / "nominal.json").read_text())
     assert nominal["converged"]
     rows = _rows(out)
-    assert set(rows) == {NOMINAL_K_RL, -1000.0, 55e3}
+    assert set(rows) == {NOMINAL_K_RL, 55e3}
     same = rows[NOMINAL_K_RL]
     assert same["converged"] and same["error"] == ""
     # same NLP and parameters, started at the nominal optimum: the same lap (IPOPT acceptable-level stop)
@@ -97,12 +96,16 @@ def test_sweep_results_table_best_and_plot(first):
     assert json.loads((out / "state.json").read_text())["state"] == "complete"
 
 
-def test_invalid_point_is_recorded_not_fatal(first):
-    _, out, _ = first
-    bad = _rows(out)[-1000.0]
-    assert not bad["converged"] and bad["status"] == "error"
-    assert "suspension.k_rl" in bad["error"] and "out of range" in bad["error"]
-    assert math.isnan(bad["lap_time_s"])
+def test_a_value_out_of_range_is_refused_before_any_solve(tmp_path):
+    """A negative spring rate among the values: exit 2 naming the parameter and its range, before the
+    nominal solve (it was found only after it, as one failed point)."""
+    sc = _scenario(tmp_path)
+    out = tmp_path / "out"
+    proc = subprocess.run(_cmd(sc, out, "50750,-1000,55e3"), capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert "car.suspension.k_rl" in proc.stderr and "out of the parameter's range" in proc.stderr
+    assert "> 0.0 N/m" in proc.stderr and "-1000" in proc.stderr
+    assert "nominal" not in proc.stdout and not (out / "nominal.json").exists()
 
 
 def test_ctrl_c_keeps_finished_points_and_rerun_solves_only_the_missing(first, tmp_path):
@@ -110,10 +113,10 @@ def test_ctrl_c_keeps_finished_points_and_rerun_solves_only_the_missing(first, t
     out = tmp_path / "out"
     shutil.copytree(done_out, out)  # the earlier points and the nominal are there already
     old_parts = {p.name: p.read_bytes() for p in (out / "parts").glob("*.json")}
-    values = "50750,-1000,55e3,50.5e3,51e3,51.5e3"
+    values = "50750,55e3,50.5e3,51e3,51.5e3,52e3"
     proc = subprocess.Popen(_cmd(sc, out, values), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 200
-    while len(list((out / "parts").glob("*.json"))) < 4 and time.monotonic() < deadline and proc.poll() is None:
+    while len(list((out / "parts").glob("*.json"))) < 3 and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.2)
     assert proc.poll() is None, "the sweep ended before it could be interrupted"
     proc.send_signal(signal.SIGINT)
@@ -121,14 +124,14 @@ def test_ctrl_c_keeps_finished_points_and_rerun_solves_only_the_missing(first, t
     stdout, stderr = proc.communicate(timeout=60)
     assert time.monotonic() - t0 < 10, "Ctrl-C took too long"
     assert proc.returncode == 130, stderr
-    assert "3 already done, 3 to solve" in stdout
+    assert "2 already done, 4 to solve" in stdout
     assert "quasi-steady" not in stdout  # the nominal was re-used from nominal.npz
     state = json.loads((out / "state.json").read_text())
     assert (
         state["state"] == "interrupted" and state["missing"] >= 1 and state["done"] == state["total"] - state["missing"]
     )
     kept = len(read_results(out))
-    assert 4 <= kept < 6 and kept == state["done"]
+    assert 3 <= kept < 6 and kept == state["done"]
     parts_after_interrupt = {p.name: p.read_bytes() for p in (out / "parts").glob("*.json")}
     # re-run: only the missing points are solved; finished ones are untouched
     again = subprocess.run(_cmd(sc, out, values), capture_output=True, text=True, timeout=400)
@@ -140,7 +143,7 @@ def test_ctrl_c_keeps_finished_points_and_rerun_solves_only_the_missing(first, t
         assert final[name] == data
     rows = _rows(out)
     assert len(rows) == 6 and json.loads((out / "state.json").read_text())["state"] == "complete"
-    assert all(rows[k]["converged"] for k in (50.5e3, 51e3, 51.5e3))
+    assert all(rows[k]["converged"] for k in (50.5e3, 51e3, 51.5e3, 52e3))
 
 
 def test_point_iteration_limit_gives_unconverged_rows_and_keeps_other_parts(first, tmp_path):
@@ -149,21 +152,20 @@ def test_point_iteration_limit_gives_unconverged_rows_and_keeps_other_parts(firs
     shutil.copytree(done_out, out)
     before = {p.name for p in (out / "parts").glob("*.json")}
     proc = subprocess.run(
-        [*_cmd(sc, out, "50750,-1000,55e3"), "--point-max-iter", "1"], capture_output=True, text=True, timeout=300
+        [*_cmd(sc, out, "50750,55e3"), "--point-max-iter", "1"], capture_output=True, text=True, timeout=300
     )
     assert proc.returncode == 0, proc.stderr
-    assert "0 already done, 3 to solve" in proc.stdout  # other point settings: the earlier rows do not count
+    assert "0 already done, 2 to solve" in proc.stdout  # other point settings: the earlier rows do not count
     rows = _rows(out)
-    assert len(rows) == 3
+    assert len(rows) == 2
     assert not rows[55e3]["converged"] and rows[55e3]["iterations"] == 1
     assert rows[55e3]["status"] == "Maximum_Iterations_Exceeded"
     # the nominal point starts at its own optimum: IPOPT either accepts it in its one iteration or stops there
     nominal = rows[NOMINAL_K_RL]
     assert nominal["iterations"] <= 1
     assert nominal["converged"] == (nominal["status"] == "Solve_Succeeded")
-    assert rows[-1000.0]["status"] == "error"
     assert {p.name for p in (out / "parts").glob("*.json")} == before  # same point ids, rewritten under the new key
     best = (out / "best.csv").read_text().splitlines()
     assert best[0] == "point,car.suspension.k_rl,lap_time_s,delta_lap_s,iterations"
-    # only converged points are ranked: the nominal when IPOPT accepted it, never the other two
+    # only converged points are ranked: the nominal when IPOPT accepted it, never the other one
     assert [line.split(",")[1] for line in best[1:]] == (["50750"] if nominal["converged"] else [])

@@ -11,6 +11,7 @@ import pytest
 from racesim import yamlio
 from racesim.cli import main
 from racesim.errors import ConfigError
+from racesim.outdir import finish_outputs
 from racesim.sweep import load_sweep, parse_set, parse_values, point_id, points
 from racesim.sweep import spec as sweep_spec
 from racesim.sweep.config import SWEEP_KEYS
@@ -162,11 +163,14 @@ def test_store_resumes_only_its_own_parts(tmp_path):
     row = {"point": "abc", "car.a": 1.0, "lap_time_s": 30.0, "converged": True, "status": "ok", "iterations": 3}
     store.write_part("k1", row)
     store.write_part("other", {**row, "point": "def"})
+    finish_outputs()  # each open below is a run of its own
     assert set(store.open(plan, force=False)) == {"abc"}
+    finish_outputs()
     with pytest.raises(ConfigError, match="another model"):
         store.open({**plan, "model_key": "m2"}, force=False)
     assert store.open({**plan, "model_key": "m2"}, force=True) == {}
     store.write_table([row], ["car.a"])
+    finish_outputs()
     back = read_results(tmp_path / "out")
     assert back[0]["point"] == "abc" and back[0]["lap_time_s"] == 30.0 and back[0]["converged"] is True
 
