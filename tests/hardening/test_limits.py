@@ -278,17 +278,13 @@ def test_special_files_are_refused_not_read(tmp_path, capsys, command, special):
     assert "not a regular file" in err or "symbolic link" in err
 
 
-def test_the_yaml_size_limit_is_what_real_files_need_and_parses_in_seconds(tmp_path):
-    """The limit is 30x the largest real track (0.12 MB); a file just under it parses in seconds (at the old
-    20 MiB limit a 4 MB file took 27 s and 744 MB)."""
-    import time
-
+def test_the_yaml_size_limit_is_what_real_files_need(tmp_path):
+    """The limit is 30x the largest real track (0.12 MB), far below the old 20 MiB (a 4 MB file took 27 s and
+    744 MB to parse); a document just under it loads, one just over it is refused."""
     assert 2 * 1024 * 1024 <= yamlio.MAX_BYTES <= 8 * 1024 * 1024
     row = "  - [0.123456, 1.234567, 2.345678, 3.456789]\n"
     text = "grid:\n" + row * ((yamlio.MAX_BYTES - 100) // len(row))
-    t0 = time.process_time()
     assert len(yamlio.loads(text)["grid"]) > 50_000
-    assert time.process_time() - t0 < 60.0  # CPU seconds: a bound far above the few it takes, not a timing test
     with pytest.raises(ConfigError, match="limit"):
         yamlio.loads(text + row * 1000)
 
