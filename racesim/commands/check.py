@@ -65,17 +65,13 @@ def sweep_summary(path: str) -> dict[str, Any]:
     """A sweep file checked as far as it can be without solving: its keys, its scenario (and every model that
     names), the parameter paths and every value the points will set (within each parameter's range)."""
     from racesim.scenario import load_scenario
-    from racesim.sweep import spec
-    from racesim.sweep.config import load_sweep
+    from racesim.sweep.config import checked_points, load_sweep
 
     cfg = load_sweep(path)
     sc = load_scenario(cfg.scenario)
     named_models(sc)
     car = sc.car()
-    paths = [d.path for d in cfg.dims]
-    spec.check_paths(car, paths, file=cfg.file)
-    pts = spec.points(cfg.dims, cfg.method, count=cfg.count, seed=cfg.seed)
-    spec.check_values(car, pts, file=cfg.file)
+    paths, pts = checked_points(cfg, car)
     return {"kind": "sweep", "name": cfg.name, "scenario": str(cfg.scenario), "method": cfg.method,
             "parameters": paths, "points": len(pts), "workers": cfg.workers}  # fmt: skip
 

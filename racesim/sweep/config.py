@@ -203,3 +203,15 @@ def load_sweep(path: str | Path) -> SweepConfig:
     opts = _options({k: v for k, v in data.items() if k not in ("schema_version", "scenario")}, file, SECTION_KEYS)
     opts.setdefault("name", Path(file).stem)
     return SweepConfig(scenario=Path(scenario), file=file, **opts)
+
+
+def checked_points(cfg: SweepConfig, car: Any) -> tuple[list[str], list[dict]]:
+    """The sweep's parameter paths and points, checked against ``car`` before any solve: every path a numeric
+    parameter of the model, every value within its parameter's range (ConfigError naming the sweep file)."""
+    from racesim.sweep import spec
+
+    paths = [d.path for d in cfg.dims]
+    spec.check_paths(car, paths, file=cfg.file)
+    pts = spec.points(cfg.dims, cfg.method, count=cfg.count, seed=cfg.seed)
+    spec.check_values(car, pts, file=cfg.file)
+    return paths, pts

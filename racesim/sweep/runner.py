@@ -28,7 +28,7 @@ import attrs
 from racesim.errors import ConfigError, SolveError
 from racesim.sweep import report
 from racesim.sweep import spec as _spec
-from racesim.sweep.config import SweepConfig
+from racesim.sweep.config import SweepConfig, checked_points
 from racesim.sweep.store import Store
 from racesim.sweep.worker import ModelSpec, NominalData, model_key, solve_nominal, solve_point
 from racesim.yamlio import atomic_write_text, plain
@@ -182,10 +182,7 @@ def _run_sweep(
 
     scenario = load_scenario(cfg.scenario)
     car = scenario.car()
-    paths = [d.path for d in cfg.dims]
-    _spec.check_paths(car, paths, file=cfg.file)
-    points = _spec.points(cfg.dims, cfg.method, count=cfg.count, seed=cfg.seed)
-    _spec.check_values(car, points, file=cfg.file)
+    paths, points = checked_points(cfg, car)
     surface = cfg.surface or scenario.surface
     solver, notes = solver_settings(cfg, scenario, solver_overrides or {})
     for note in notes:
