@@ -2,6 +2,7 @@
 #   make demo   creates .venv, installs racesim, runs the default Darlington scenario into out/
 #   make test   the full test suite, plus ruff check and ruff format --check
 #   make test-fast  the fast lane: no solves, no simulations (under 2 minutes)
+#   make fuzz-nightly  the hardening suite randomised, FUZZ_FACTOR (default 20) times the fuzz examples
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -10,7 +11,7 @@ STAMP := $(VENV)/.installed
 TEST_WORKERS ?= auto
 PYTEST := OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(PY) -m pytest -q -p no:cacheprovider -n $(TEST_WORKERS) --dist loadfile
 
-.PHONY: demo test test-fast install lint format clean
+.PHONY: demo test test-fast fuzz-nightly install lint format clean
 
 $(STAMP): pyproject.toml plugins/racesim-brush-tyre/pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -31,6 +32,10 @@ test: $(STAMP)
 
 test-fast: $(STAMP)
 	$(PYTEST) -m "not solve and not slow"
+
+FUZZ_FACTOR ?= 20
+fuzz-nightly: $(STAMP)
+	RACESIM_FUZZ_NIGHTLY=$(FUZZ_FACTOR) $(PYTEST) tests/hardening -m "not slow"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import signal
 import subprocess
 from pathlib import Path
 
@@ -77,15 +78,44 @@ def compile_functions(
             obj = f"{tmp}.o"
             try:
                 for step in ([cc, *flags, "-fPIC", "-c", str(src), "-o", obj], [cc, "-shared", obj, "-o", tmp, "-lm"]):
-                    done = subprocess.run(step, capture_output=True, text=True, check=False)
-                    if done.returncode:
-                        raise SolveError(f"compiling {src} failed: {done.stderr.strip()[-500:]}")
+                    returncode, stderr = run_compiler(step)
+                    if returncode:
+                        raise SolveError(f"compiling {src} failed: {stderr.strip()[-500:]}")
             finally:
                 Path(obj).unlink(missing_ok=True)
 
         atomic_write(lib, compile_to, suffix=".so")
         atomic_write_text(_digest_file(lib), _digest(lib) + "\n")
     return [ca.external(f.name(), str(lib)) for f in functions]
+
+
+def run_compiler(command: list[str]) -> tuple[int, str]:
+    """Run one compiler command; its exit code and standard error.
+
+    The compiler runs in a process group of its own, and the whole group is killed when the wait ends
+    in an exception (Ctrl-C, SIGTERM): killing only the ``gcc`` driver left ``cc1`` running on, still
+    burning a core and writing into the cache after racesim had exited.
+    """
+    proc = subprocess.Popen(
+        command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    try:
+        _, stderr = proc.communicate()
+    except BaseException:
+        # kill the whole group and reap it even if a signal guard re-raises its KeyboardInterrupt at the next
+        # call (it does so once: that is why the kill is written here, not in a function, and retried)
+        for _ in range(3):
+            try:
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                proc.wait()
+                break
+            except KeyboardInterrupt:
+                continue
+        raise
+    return proc.returncode, stderr
 
 
 def _digest_file(lib: Path) -> Path:

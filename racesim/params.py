@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import types
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, TypeVar
@@ -224,8 +225,15 @@ def from_mapping(
             ) from None
     try:
         return cls(**values)
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(str(exc), file=file, key=key or None) from None
+    except (TypeError, ValueError) as exc:  # a check across fields (``__attrs_post_init__``)
+        named = _field_named(str(exc), list(fields))
+        raise ConfigError(str(exc), file=file, key=_join(key, named) if named else key or None) from None
+
+
+def _field_named(message: str, names: Sequence[str]) -> str | None:
+    """The first field that a check's message names (as a whole word), so the error names its key path."""
+    words = re.findall(r"[A-Za-z_][A-Za-z0-9_]*", message)
+    return next((w for w in words if w in names), None)
 
 
 def _degrees_to_radians(value: Any, file: str | None, key: str) -> Any:

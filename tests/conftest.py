@@ -63,8 +63,12 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
         return
     total = sum(TRIED.values())
     parts = ", ".join(f"{k} {v}" for k, v in sorted(TRIED.items()))
+    from tests.hardening.strategies import nightly_factor
+
     verdict = "none escaped" if exitstatus == 0 else "SOME TESTS FAILED"
-    terminalreporter.write_line(f"racesim hardening: {total} fuzz inputs tried ({parts}); {verdict}")
+    factor = nightly_factor()
+    mode = f" (nightly mode: {factor}x the examples, randomised)" if factor > 1 else ""
+    terminalreporter.write_line(f"racesim hardening{mode}: {total} fuzz inputs tried ({parts}); {verdict}")
 
 
 #: test modules that run optimal-control solves, simulations, sweeps or whole commands that do: the

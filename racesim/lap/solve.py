@@ -33,6 +33,7 @@ from racesim.loading import check_keys
 from racesim.model import CarOnTrack
 from racesim.ocp import InitialGuess, Radau
 from racesim.ocp.mesh import continuation_levels
+from racesim.sim import interrupts
 from racesim.yamlio import atomic_write_text, plain
 
 #: Tuned IPOPT settings for the lap problem. Near the optimum the scaled dual infeasibility of
@@ -452,6 +453,7 @@ def _solve_again(
         progress(f"quasi-steady lap {qss.lap_time_s:.3f} s; the second solve has at most {limit} iterations")
         again = backend.solve(guess)
     except KeyboardInterrupt:
+        interrupts.acknowledge()  # the first solution is kept and written: no second raise from the guard
         again = None
     finally:
         backend.options = saved

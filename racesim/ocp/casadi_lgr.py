@@ -46,6 +46,7 @@ from racesim.ocp.refine import MeshRefinement, interval_errors, refine_mesh
 from racesim.ocp.run import run_nlpsol
 from racesim.ocp.solution import OCPSolution, interpolate
 from racesim.ocp.transcription import LGRTranscription
+from racesim.sim import interrupts
 
 #: IPOPT defaults: MUMPS, exact Hessian; pivot order 6 (QAMD) was 15-25 % faster than the automatic
 #: choice at >= 1000 intervals in the feasibility probe; on the lap problem at 500 intervals METIS (5)
@@ -220,8 +221,31 @@ class CasadiLGR(OCPBackend):
         (continuation, solve, refinement); ``history`` lists the passes one by one.
         """
         p = np.asarray(self.problem.parameters if parameters is None else parameters, dtype=float).reshape(-1)
-        ref = self.refinement
         history: list[dict[str, Any]] = []
+        done: list[OCPSolution] = []  # every pass that ended, the latest last
+        try:
+            return self._solve_passes(guess, warm_start, p, history, done)
+        except KeyboardInterrupt:
+            # a signal between IPOPT runs (building the next level's transcription, estimating mesh errors):
+            # the latest finished pass is the result, marked interrupted; with none, nothing was computed
+            if not done:
+                raise
+            interrupts.acknowledge()
+            self._say("interrupted between passes: the last finished pass is kept")
+            last = attrs.evolve(done[-1], status="interrupted", converged=False, incomplete=True)
+            return _with_history(last, history)
+
+    def _solve_passes(
+        self,
+        guess: InitialGuess | None,
+        warm_start: OCPSolution | None,
+        p: np.ndarray,
+        history: list[dict[str, Any]],
+        done: list[OCPSolution],
+    ) -> OCPSolution:
+        """The continuation levels, the solve and the refinement passes of :meth:`solve`; each pass that
+        ends is appended to ``done``."""
+        ref = self.refinement
         mesh = warm_start.mesh if warm_start is not None and ref is not None else self.mesh
         levels = self.continuation_meshes() if warm_start is None else []
         for number, coarse in enumerate(levels, start=1):
@@ -229,6 +253,7 @@ class CasadiLGR(OCPBackend):
             start = self._solve_on(coarse, guess if warm_start is None else None, warm_start, p,
                                    max_iter=CONTINUATION_MAX_ITER)  # fmt: skip
             history.append(_pass_record(start))
+            done.append(start)
             if start.incomplete:
                 return _with_history(start, history)
             if not start.converged:
@@ -244,11 +269,13 @@ class CasadiLGR(OCPBackend):
             else:
                 sol = self._solve_on(mesh, None, sol, p)
             history.append(_pass_record(sol))
+            done.append(sol)
             if not sol.converged and not sol.incomplete and sol.status in BREAKDOWNS:
                 if self._best:
                     sol = self._restart_from_best(sol, p, history)
                 elif number == 0 and warm_start is None:  # a cold start
                     sol = self._restart_cold(sol, guess, p, history)
+                done.append(sol)
             if ref is None or sol.incomplete or not sol.converged:
                 break
             new = refine_mesh(mesh, sol.interval_errors, ref)

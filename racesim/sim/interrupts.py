@@ -25,6 +25,21 @@ from typing import Any
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 MODES = ("raise", "flag", "defer")
+#: the guards installed (innermost last)
+_ACTIVE: list[SignalGuard] = []
+
+
+def acknowledge() -> None:
+    """Say that a KeyboardInterrupt was caught on purpose, by code that goes on to return what it has
+    (a lap solve that keeps its last finished pass): the active guard does not raise it a second time.
+
+    Call it first in the ``except KeyboardInterrupt`` block (calls into this module are the only ones
+    the guard's hook lets through). Without a guard it does nothing; another profiler is left alone.
+    """
+    if sys.getprofile() is SignalGuard._profile:
+        sys.setprofile(None)
+    for guard in _ACTIVE:
+        guard.pending = False
 
 
 class SignalGuard:
@@ -43,10 +58,13 @@ class SignalGuard:
     def __enter__(self) -> SignalGuard:
         if threading.current_thread() is threading.main_thread():
             self._old = {s: signal.signal(s, self._handler) for s in SIGNALS}
+            _ACTIVE.append(self)
         return self
 
     def __exit__(self, *exc: object) -> None:
         sys.setprofile(None)
+        if self in _ACTIVE:
+            _ACTIVE.remove(self)
         for s, h in self._old.items():
             signal.signal(s, h)
         self._old = {}

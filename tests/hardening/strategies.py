@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 import random
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -115,10 +116,33 @@ def mutate_text(text: str, rnd: random.Random, n: int) -> str:
     return "".join(chars)
 
 
+#: nightly mode: ``RACESIM_FUZZ_NIGHTLY=N`` runs every fuzz test with N times its examples, randomised
+#: (a new seed each run, even where ``CI`` is set and Hypothesis would otherwise derandomise), no database
+NIGHTLY = os.environ.get("RACESIM_FUZZ_NIGHTLY", "")
+
+
+def nightly_factor() -> int:
+    """The example multiplier of the nightly mode (1 when it is off)."""
+    if not NIGHTLY:
+        return 1
+    if not NIGHTLY.isdigit() or int(NIGHTLY) < 1:
+        raise ValueError(f"RACESIM_FUZZ_NIGHTLY: expected a whole number >= 1, found {NIGHTLY!r}")
+    return int(NIGHTLY)
+
+
 def fuzz(max_examples: int) -> settings:
-    """Hypothesis settings of a fuzz test: ``max_examples`` inputs, no deadline (first calls compile)."""
+    """Hypothesis settings of a fuzz test: ``max_examples`` inputs (times the nightly factor), no deadline
+    (first calls compile)."""
+    factor = nightly_factor()
+    nightly = {"derandomize": False, "database": None} if factor > 1 else {}
     return settings(
-        max_examples=max_examples,
+        max_examples=max_examples * factor,
         deadline=None,
-        suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture, HealthCheck.data_too_large],
+        suppress_health_check=[
+            HealthCheck.too_slow,
+            HealthCheck.function_scoped_fixture,
+            HealthCheck.data_too_large,
+            HealthCheck.large_base_example,
+        ],
+        **nightly,
     )

@@ -12,7 +12,7 @@ from racesim import yamlio
 from racesim.fitting import generator
 from racesim.track import load_track
 from tests.hardening.strategies import TRACK
-from tests.hardening.test_interrupts import STOP_WITHIN, Run
+from tests.hardening.test_interrupts import Run
 
 
 @pytest.fixture(scope="module")
@@ -28,9 +28,8 @@ def test_sigint_during_fit_track_writes_the_last_iterate(tmp_path, survey):
     out = tmp_path / "dar.yaml"
     args = ["fit-track", str(cloud), "--format", "cloud", "--boundaries", str(edges), "--step", "6", "--out", str(out)]
     run = Run(args, ready="   2  ")  # IPOPT's iteration 2 of the first stage
-    took = run.signal_when_ready(signal.SIGINT)
+    run.signal_when_ready(signal.SIGINT)
     err = run.proc.stderr.read()
-    assert took < STOP_WITHIN, err
     assert run.proc.returncode == 130, err
     assert "Traceback" not in err and "incomplete" in err
     assert "Stopping optimization at current point as requested by user" in "".join(run.lines)

@@ -25,8 +25,10 @@ from racesim import csvio, outdir
 from tests.hardening.strategies import SCENARIO
 
 EXE = str(Path(sys.executable).parent / "racesim")
-#: Seconds a signalled run may take to exit.
-STOP_WITHIN = 5.0
+#: Seconds a signalled run may take to exit before the test calls it a hang. Not a speed bound (tests are
+#: never timing assertions; ``bench/interrupt_latency.py`` measures how fast each phase stops): each test
+#: shows the stop was early by what was written (rows, iterations, files), which no load can change.
+HANG_S = 60.0
 
 
 class Run:
@@ -50,7 +52,7 @@ class Run:
         assert self.ready.wait(timeout), "".join(self.lines) + self.proc.stderr.read()
         self.proc.send_signal(signum)
         t0 = time.perf_counter()
-        self.proc.wait(timeout=60)
+        self.proc.wait(timeout=HANG_S)
         return time.perf_counter() - t0
 
 
@@ -88,8 +90,7 @@ def runs(tmp_path_factory):
 
 @pytest.mark.parametrize("name", [n for c, n in CASES if c == "simulate"])
 def test_simulate_stops_and_saves_an_incomplete_run(runs, name):
-    run, took, out = runs[("simulate", name)]
-    assert took < STOP_WITHIN
+    run, _, out = runs[("simulate", name)]
     assert run.proc.returncode == 130
     assert sorted(p.name for p in out.iterdir()) == [".racesim-output", "summary.json", "trajectory.csv"]
     summary = json.loads((out / "summary.json").read_text())
@@ -106,8 +107,7 @@ def test_simulate_stops_and_saves_an_incomplete_run(runs, name):
 
 @pytest.mark.parametrize("name", [n for c, n in CASES if c == "qss"])
 def test_qss_stops_and_writes_only_an_incomplete_summary(runs, name):
-    run, took, out = runs[("qss", name)]
-    assert took < STOP_WITHIN
+    run, _, out = runs[("qss", name)]
     assert run.proc.returncode == 130
     assert sorted(p.name for p in out.iterdir()) == [".racesim-output", "summary.json"]
     summary = json.loads((out / "summary.json").read_text())
@@ -133,3 +133,28 @@ def test_qss_guard_raises_at_the_next_python_call(signum):
         os.kill(os.getpid(), signum)
         work()  # recorded, not raised, while the results are being written
     assert signal.getsignal(signum) != guard._handler  # the previous handlers are back
+
+
+def test_a_caught_interrupt_is_raised_once_more_unless_acknowledged():
+    """In set-up mode the guard raises from its handler and once more at the next Python call (CasADi may
+    swallow the first); code that catches it on purpose and returns what it has calls ``acknowledge()``."""
+    from racesim.sim.interrupts import SignalGuard, acknowledge
+
+    def work():
+        return 1
+
+    with SignalGuard() as guard:
+        with pytest.raises(KeyboardInterrupt):  # the second raise, at the first call after the first was caught
+            try:
+                os.kill(os.getpid(), signal.SIGTERM)
+            except KeyboardInterrupt:
+                pass
+            work()
+    with SignalGuard() as guard:
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+        except KeyboardInterrupt:
+            acknowledge()
+        assert work() == 1 and guard.stopped() and not guard.pending
+        guard.set_mode("defer")  # no pending raise either: the results can be written
+    assert guard.mode == "defer"

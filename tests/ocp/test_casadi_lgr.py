@@ -250,6 +250,40 @@ def test_cold_start_through_a_coarse_mesh() -> None:
     assert len(warm.history) == 1 and warm.J == pytest.approx(direct.J, rel=1e-6)
 
 
+def test_an_interrupt_while_the_next_mesh_is_built_keeps_the_finished_level(monkeypatch) -> None:
+    """Ctrl-C while the fine mesh's NLP is being built (Python code, between two IPOPT runs) returns the
+    converged coarse level marked interrupted, not nothing; before any pass ends, it propagates."""
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3, time_state=True)
+    lines: list[str] = []
+    backend = CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10, progress=lines.append)
+    transcribe = backend.transcribe
+
+    def interrupted_on_the_fine_mesh(mesh):
+        if mesh.intervals == 40:
+            raise KeyboardInterrupt
+        return transcribe(mesh)
+
+    monkeypatch.setattr(backend, "transcribe", interrupted_on_the_fine_mesh)
+    sol = backend.solve()
+    coarse = CasadiLGR(pb, transcription=Radau(4, 10)).solve()
+    assert sol.incomplete and not sol.converged and sol.status == "interrupted"
+    assert sol.mesh.intervals == 10 and sol.J == pytest.approx(coarse.J, rel=1e-8)
+    assert [h["intervals"] for h in sol.history] == [10] and sol.iterations == sol.history[0]["iterations"]
+    assert any("interrupted between passes" in line for line in lines)
+    with pytest.raises(KeyboardInterrupt):  # nothing finished: nothing to keep
+        CasadiLGR(pb, transcription=Radau(4, 40), coarse_intervals=10).solve(guess=_raising_guess())
+
+
+def _raising_guess():
+    """A guess whose evaluation raises KeyboardInterrupt (a signal before the first pass has ended)."""
+
+    class Guess:
+        def __getattr__(self, name):
+            raise KeyboardInterrupt
+
+    return Guess()
+
+
 def test_a_continuation_level_that_does_not_converge_is_said_and_hands_on_its_best_iterate(monkeypatch) -> None:
     """A level stopped by its iteration cap is reported with its NLP size; the next mesh starts from its last
     iterate (less infeasible than the guess), not from the guess, and the solve still converges."""
