@@ -228,3 +228,21 @@ def test_table_falls_back_to_csv_without_pyarrow(tmp_path, monkeypatch):
     back = read_results(tmp_path / "out")
     assert back[0]["point"] == "p1" and float(back[0]["lap_time_s"]) == 29.25
     assert back[0]["converged"] == "false" and back[0]["error"] == 'ConfigError: bad, "quoted"'
+
+
+def test_a_point_whose_solve_raises_is_a_row_carrying_the_error(monkeypatch):
+    """A point never takes the sweep down: whatever its solve raises becomes its row's ``error``
+    (with a short traceback), ``converged: false`` and a NaN lap, and the next point runs."""
+    import math
+
+    from racesim.sweep import worker
+
+    def broken(spec):
+        raise RuntimeError("a stand-in for a failure in native code")
+
+    monkeypatch.setattr(worker, "_entry", broken)
+    row = worker.solve_point(None, None, {"suspension.k_rl": 50750.0}, "p7")  # type: ignore[arg-type]
+    assert row["point"] == "p7" and row["suspension.k_rl"] == 50750.0
+    assert row["error"] == "RuntimeError: a stand-in for a failure in native code"
+    assert row["status"] == "error" and row["converged"] is False and math.isnan(row["lap_time_s"])
+    assert "broken" in row["traceback"] and row["wall_s"] >= 0.0
