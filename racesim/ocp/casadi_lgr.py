@@ -43,7 +43,7 @@ from racesim.ocp.guess import InitialGuess, guess_on_mesh
 from racesim.ocp.mesh import Mesh, Radau, continuation_levels
 from racesim.ocp.problem import LapProblem
 from racesim.ocp.refine import MeshRefinement, interval_errors, refine_mesh
-from racesim.ocp.run import run_nlpsol
+from racesim.ocp.run import STALLED, run_nlpsol
 from racesim.ocp.solution import OCPSolution, interpolate
 from racesim.ocp.transcription import LGRTranscription
 from racesim.sim import interrupts
@@ -116,7 +116,7 @@ RESTART_OPTIONS: dict[str, Any] = {"ipopt.adaptive_mu_globalization": "never-mon
 #: the solver statuses that count as a breakdown, after which :data:`RESTART_MAX_ITER` applies (an iteration
 #: or time limit is the user's budget, not a breakdown: no restart after it)
 BREAKDOWNS = ("Infeasible_Problem_Detected", "Restoration_Failed", "Search_Direction_Becomes_Too_Small",
-              "Diverging_Iterates", "Error_In_Step_Computation", "Invalid_Number_Detected")  # fmt: skip
+              "Diverging_Iterates", "Error_In_Step_Computation", "Invalid_Number_Detected", STALLED)  # fmt: skip
 
 
 class CasadiLGR(OCPBackend):
@@ -275,6 +275,8 @@ class CasadiLGR(OCPBackend):
                     sol = self._restart_from_best(sol, p, history)
                 elif number == 0 and warm_start is None:  # a cold start
                     sol = self._restart_cold(sol, guess, p, history)
+                    if not sol.converged and not sol.incomplete and sol.status in BREAKDOWNS and self._best:
+                        sol = self._restart_from_best(sol, p, history)  # the free-mode run got feasible first
                 done.append(sol)
             if ref is None or sol.incomplete or not sol.converged:
                 break
@@ -422,7 +424,7 @@ class CasadiLGR(OCPBackend):
             options.update(nlp.derivative_options(self.nlp_solver))
         args = {"lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg, "p": nlp.parameter_values(p), **start}
         out = run_nlpsol(self.nlp_solver, nlp.nlp, options, args, violation=nlp.violation, progress=self.progress,
-                         solver_cache=self._solvers, feasible=FEASIBLE_VIOLATION)  # fmt: skip
+                         solver_cache=self._solvers, feasible=FEASIBLE_VIOLATION, stall=True)  # fmt: skip
         best = out.get("best") or {}
         #: the best feasible iterate of this solve, when it is not the start (for :meth:`_restart_from_best`)
         self._best = best if best and best["iteration"] > 0 else {}

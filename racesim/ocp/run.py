@@ -52,6 +52,54 @@ class _LineWriter(io.TextIOBase):
         pass
 
 
+#: status of a solve stopped by :class:`StallWatch` (a breakdown: :data:`racesim.ocp.casadi_lgr.BREAKDOWNS`)
+STALLED = "Stalled"
+
+
+class StallWatch:
+    """Tells, from IPOPT's iteration lines, when a solve has stalled: for :attr:`window` iterations its steps
+    were cut to almost nothing (median primal step ``alpha_pr`` below :attr:`tiny_step`) while its primal
+    infeasibility stayed above :attr:`no_progress` times the lowest it had reached before them.
+
+    That is the wandering that ended 1500 iterations later at the iteration limit, or in a breakdown
+    (the barrier parameter held at 1e-3.6 or raised to 0.1, steps of 1e-3, the dual infeasibility growing
+    to 1e5-1e6; Sochi reverse, Silverstone, Sakhir): nothing after it came back. A converging solve
+    takes full steps near its end, and a slow one still lowers its infeasibility. Never before
+    :attr:`min_iterations`.
+    """
+
+    window = 200
+    min_iterations = 400
+    tiny_step = 1e-2
+    no_progress = 0.1
+
+    def __init__(self) -> None:
+        self.inf_pr: list[float] = []
+        self.alpha_pr: list[float] = []
+
+    def add(self, line: str) -> bool:
+        """Read one IPOPT output line; True once the solve has stalled."""
+        fields = line.split()
+        if len(fields) < 9 or not _ITER_LINE.match(line) or fields[0].endswith("r"):
+            return False  # not an iteration line, or a restoration-phase one (another problem's numbers)
+        try:
+            inf_pr, alpha_pr = float(fields[2]), float(fields[8].rstrip("fhknrwst"))
+        except ValueError:
+            return False
+        self.inf_pr.append(inf_pr)
+        self.alpha_pr.append(alpha_pr)
+        return self.stalled()
+
+    def stalled(self) -> bool:
+        n = len(self.inf_pr)
+        if n < max(self.min_iterations, self.window + 1):
+            return False
+        recent = self.inf_pr[-self.window :]
+        before = min(self.inf_pr[: -self.window])
+        steps = sorted(self.alpha_pr[-self.window :])
+        return steps[len(steps) // 2] < self.tiny_step and min(recent) > self.no_progress * before
+
+
 class IterationRecorder(ca.Callback):
     """CasADi iteration callback: records the iterate and stops the solver when asked."""
 
@@ -70,6 +118,8 @@ class IterationRecorder(ca.Callback):
         self.line = line
         self.stop = False
         self.interrupted = False
+        #: stopped by a :class:`StallWatch`
+        self.stalled = False
         self.count = 0
         #: last iterate as CasADi DMs (converted to numpy only when used: keeps the callback cheap)
         self.last: dict[str, Any] = {}
@@ -82,6 +132,7 @@ class IterationRecorder(ca.Callback):
     def reset(self) -> None:
         """Ready for another solve."""
         self.count, self.stop, self.interrupted, self.last, self.best = 0, False, False, {}, {}
+        self.stalled = False
 
     def get_n_in(self) -> int:
         return ca.nlpsol_n_out()
@@ -112,7 +163,7 @@ class IterationRecorder(ca.Callback):
                 self.line(it)
             except KeyboardInterrupt:
                 self.interrupted = True
-        return [1 if (self.stop or self.interrupted) else 0]
+        return [1 if (self.stop or self.interrupted or self.stalled) else 0]
 
     def _keep_if_best(self, it: int) -> None:
         f = float(self.last["f"])
@@ -153,8 +204,12 @@ def run_nlpsol(
     progress: Callable[[str], None] | None = None,
     solver_cache: dict[str, Any] | None = None,
     feasible: float | None = None,
+    stall: bool = False,
 ) -> dict[str, Any]:
     """Build (or reuse from ``solver_cache``) and run one ``nlpsol``; return the result dict.
+
+    With ``stall`` (IPOPT only), a solve that has stalled (:class:`StallWatch`) is stopped, with status
+    :data:`STALLED`.
 
     Keys: x, f, g, lam_x, lam_g (last iterate if the solver failed or stopped), status, success,
     interrupted, iterations, stats, build_time (nlpsol construction; 0 for a cached solver), solve_time,
@@ -182,8 +237,12 @@ def run_nlpsol(
     lines: list[str] = []
     real_stdout = sys.stdout
 
+    watch = StallWatch() if stall and ipopt else None
+
     def sink(line: str) -> None:
         lines.append(line)
+        if watch is not None and watch.add(line):
+            recorder.stalled = True
         if progress is not None and ipopt and (_ITER_LINE.match(line) or line.lstrip().startswith("iter")):
             try:
                 with contextlib.redirect_stdout(real_stdout):  # progress may print
@@ -230,6 +289,8 @@ def run_nlpsol(
     status = str(stats.get("return_status", "unknown"))
     if recorder.interrupted:
         status = "interrupted"
+    elif recorder.stalled:
+        status = STALLED
     elif failed is not None:
         status = f"failed: {failed.splitlines()[0] if failed else ''}"
     out["status"] = status

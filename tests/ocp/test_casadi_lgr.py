@@ -382,3 +382,69 @@ def test_a_breakdown_with_no_feasible_iterate_starts_again_from_the_guess_in_the
     assert sol.converged and sol.J == pytest.approx(direct.J, rel=1e-8)
     assert [h.get("restart", False) for h in sol.history] == [False, True]
     assert any("no iterate was feasible: starting again from the guess" in line for line in lines)
+
+
+def _ipopt_line(k: int, inf_pr: float, alpha_pr: float, restoration: bool = False) -> str:
+    """One line of IPOPT's iteration table (iter objective inf_pr inf_du lg(mu) ||d|| lg(rg) alpha_du alpha_pr ls)."""
+    it = f"{k}r" if restoration else f"{k}"
+    return f"{it:>5s}  1.4559514e+02 {inf_pr:.2e} 6.80e+04  -3.6 2.28e+02    -  1.77e-04 {alpha_pr:.2e}h  7"
+
+
+def test_a_solve_is_called_stalled_only_when_its_steps_and_its_infeasibility_have_both_stopped() -> None:
+    """The pattern of Sochi reverse (steps of 1e-3, the infeasibility above 10x its earlier best for 200
+    iterations) is a stall, from iteration 400 on; a slow solve that comes back, one taking full steps, a
+    young one and restoration-phase lines are not."""
+    from racesim.ocp.run import StallWatch
+
+    def run(lines):
+        watch = StallWatch()
+        return next((i for i, line in enumerate(lines) if watch.add(line)), None)
+
+    feasible_then_lost = [_ipopt_line(k, 1e-2 if k < 100 else 2.0, 1.0 if k < 100 else 1e-3) for k in range(600)]
+    assert run(feasible_then_lost) == 399  # the 400th iteration line: its last 200 were all stalled
+    coming_back = [_ipopt_line(k, 1e-2 if k < 100 else 10.0 * 0.95 ** (k - 100), 1e-3) for k in range(600)]
+    assert run(coming_back) is None  # tiny steps, but back within 10x of its best (by iteration 280)
+    full_steps = [_ipopt_line(k, 1e-2 if k < 100 else 2.0, 1.0) for k in range(600)]
+    assert run(full_steps) is None
+    assert run(feasible_then_lost[:399]) is None
+    restoration = [_ipopt_line(k, 1e-2, 1.0) for k in range(100)]
+    restoration += [_ipopt_line(k, 2.0, 1e-3, restoration=True) for k in range(100, 600)]
+    assert run(restoration) is None
+    assert run(["iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls"] * 500) is None
+
+
+def test_a_stalled_cold_start_restarts_in_the_free_mode_then_from_that_run_s_best_feasible_iterate(monkeypatch) -> None:
+    """A stall counts as a breakdown. With no feasible iterate the guess is solved again in the free barrier
+    mode; when that run stalls too, after passing feasible iterates, it starts again from the best of them
+    (Sochi reverse: the free-mode run was feasible at iteration 150 and wandered off after it)."""
+    from racesim.ocp import casadi_lgr
+    from racesim.ocp.run import STALLED
+
+    assert STALLED in casadi_lgr.BREAKDOWNS
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3)
+    direct = CasadiLGR(pb, transcription=Radau(4, 30)).solve()
+    real = casadi_lgr.run_nlpsol
+    calls: list[tuple[dict, dict, dict]] = []
+
+    def stalls_twice(plugin, nlp, options, args, **kw):
+        n = len(calls)
+        out = real(plugin, nlp, {**options, "ipopt.max_iter": 1 if n == 0 else 6} if n < 2 else options, args, **kw)
+        calls.append((options, args, out))
+        assert kw["stall"] is True
+        if n == 0:
+            out["success"], out["status"], out["best"] = False, STALLED, {}
+        elif n == 1:
+            out["success"], out["status"] = False, STALLED
+        return out
+
+    monkeypatch.setattr(casadi_lgr, "run_nlpsol", stalls_twice)
+    lines: list[str] = []
+    sol = CasadiLGR(pb, transcription=Radau(4, 30), progress=lines.append).solve()
+    (_, args0, _), (opts1, args1, out1), (_, args2, _) = calls
+    np.testing.assert_array_equal(args1["x0"], args0["x0"])  # the free-mode run starts from the guess
+    assert opts1["ipopt.adaptive_mu_globalization"] == "never-monotone-mode"
+    np.testing.assert_array_equal(args2["x0"], out1["best"]["x"])  # then from that run's best feasible iterate
+    np.testing.assert_array_equal(args2["lam_g0"], out1["best"]["lam_g"])
+    assert sol.converged and sol.J == pytest.approx(direct.J, rel=1e-8)
+    assert [h.get("restart", False) for h in sol.history] == [False, True, True]
+    assert [h["status"] for h in sol.history][:2] == [STALLED, STALLED]
