@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import ctypes
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from racesim.ocp import heap
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 class _MallInfo2(ctypes.Structure):
@@ -42,12 +47,29 @@ def _mmapped_bytes_of_a_64_mib_array() -> int:
     return grown
 
 
+_CHECK = """
+from tests.ocp.test_heap import _info, _mmapped_bytes_of_a_64_mib_array
+from racesim.ocp import heap
+
+outside = _mmapped_bytes_of_a_64_mib_array()
+with heap.heap_workspace() as active:
+    inside = _mmapped_bytes_of_a_64_mib_array()
+    kept = _info().fordblks
+after = _mmapped_bytes_of_a_64_mib_array()
+print(active, outside, inside, kept, after)
+"""
+
+
 @pytest.mark.skipif(heap._LIBC is None or not hasattr(heap._LIBC, "mallinfo2"), reason="needs glibc >= 2.33")
 def test_large_blocks_stay_on_the_heap_only_inside_the_context():
-    assert _mmapped_bytes_of_a_64_mib_array() >= 64 << 20
-    with heap.heap_workspace() as active:
-        assert active
-        assert _mmapped_bytes_of_a_64_mib_array() == 0
-        # and the freed block stays in the heap for the next factorisation (not trimmed away)
-        assert _info().fordblks >= 64 << 20
-    assert _mmapped_bytes_of_a_64_mib_array() >= 64 << 20  # glibc's defaults are back
+    """In a fresh process: the test process's own heap holds whatever earlier tests freed (a free chunk of
+    64 MiB left by an in-process solve serves the block without any mmap, whatever the setting)."""
+    done = subprocess.run(
+        [sys.executable, "-c", _CHECK], capture_output=True, text=True, check=True, cwd=ROOT, timeout=120
+    )
+    active, outside, inside, kept, after = done.stdout.split()
+    assert active == "True"
+    assert int(outside) >= 64 << 20
+    assert int(inside) == 0
+    assert int(kept) >= 64 << 20  # the freed block stays in the heap for the next factorisation (not trimmed)
+    assert int(after) >= 64 << 20  # glibc's defaults are back
