@@ -96,10 +96,15 @@ def run_compiler(command: list[str]) -> tuple[int, str]:
     in an exception (Ctrl-C, SIGTERM): killing only the ``gcc`` driver left ``cc1`` running on, still
     burning a core and writing into the cache after racesim had exited.
     """
-    proc = subprocess.Popen(
-        command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True
-    )
+    from racesim.sim import interrupts
+
+    with interrupts.held() as signalled:  # a signal during the fork waits until the process is known
+        proc = subprocess.Popen(
+            command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True
+        )
     try:
+        if signalled():
+            raise KeyboardInterrupt
         _, stderr = proc.communicate()
     except BaseException:
         # kill the whole group and reap it even if a signal guard re-raises its KeyboardInterrupt at the next

@@ -18,15 +18,34 @@ only delivers signals to the main thread).
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import sys
 import threading
+from collections.abc import Callable, Iterator
 from typing import Any
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 MODES = ("raise", "flag", "defer")
 #: the guards installed (innermost last)
 _ACTIVE: list[SignalGuard] = []
+
+
+@contextlib.contextmanager
+def held() -> Iterator[Callable[[], bool]]:
+    """Inside, a signal to a guard in ``raise`` mode is only recorded; yields a function that tells whether
+    one arrived. For a step that must not be cut half-way and is undone after it, in its own ``try``:
+    starting a compiler, whose process must be known before a KeyboardInterrupt can be raised (one
+    raised inside ``subprocess.Popen`` after the fork left the compiler running, its pid lost)."""
+    guards = [g for g in _ACTIVE if g.mode == "raise"]
+    before = [g.signum for g in guards]
+    for guard in guards:
+        guard.mode = "defer"
+    try:
+        yield lambda: any(g.signum is not None and g.signum != b for g, b in zip(guards, before))
+    finally:
+        for guard in guards:
+            guard.mode = "raise"
 
 
 def acknowledge() -> None:

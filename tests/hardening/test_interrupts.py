@@ -158,3 +158,22 @@ def test_a_caught_interrupt_is_raised_once_more_unless_acknowledged():
         assert work() == 1 and guard.stopped() and not guard.pending
         guard.set_mode("defer")  # no pending raise either: the results can be written
     assert guard.mode == "defer"
+
+
+def test_a_signal_while_held_is_only_recorded_and_told():
+    """``held()``: a signal while a compiler is being started is recorded, not raised (a KeyboardInterrupt
+    inside ``subprocess.Popen`` after the fork lost the compiler's pid, and it ran on); the caller then
+    raises it itself, once the process is known."""
+    from racesim.sim.interrupts import SignalGuard, held
+
+    with SignalGuard() as guard:
+        with held() as signalled:
+            assert not signalled()
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(1000):  # Python calls: nothing is raised
+                len("x")
+        assert signalled() and guard.mode == "raise" and not guard.pending
+    with SignalGuard():
+        with held() as signalled:
+            pass
+        assert not signalled()
