@@ -270,12 +270,12 @@ class CasadiLGR(OCPBackend):
                 sol = self._solve_on(mesh, None, sol, p)
             history.append(_pass_record(sol))
             done.append(sol)
-            if not sol.converged and not sol.incomplete and sol.status in BREAKDOWNS:
+            if _broke_down(sol):
                 if self._best:
                     sol = self._restart_from_best(sol, p, history)
                 elif number == 0 and warm_start is None:  # a cold start
                     sol = self._restart_cold(sol, guess, p, history)
-                    if not sol.converged and not sol.incomplete and sol.status in BREAKDOWNS and self._best:
+                    if _broke_down(sol) and self._best:
                         sol = self._restart_from_best(sol, p, history)  # the free-mode run got feasible first
                 done.append(sol)
             if ref is None or sol.incomplete or not sol.converged:
@@ -462,6 +462,11 @@ class CasadiLGR(OCPBackend):
             backend=self.key,
             stats={**out["stats"], "log": out["log"]},
         )
+
+
+def _broke_down(sol: OCPSolution) -> bool:
+    """Whether ``sol`` ended in a breakdown (:data:`BREAKDOWNS`), not converged, not interrupted."""
+    return not sol.converged and not sol.incomplete and sol.status in BREAKDOWNS
 
 
 def _pass_record(sol: OCPSolution) -> dict[str, Any]:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 import re
 import signal
 import sys
@@ -76,6 +77,8 @@ class StallWatch:
     def __init__(self) -> None:
         self.inf_pr: list[float] = []
         self.alpha_pr: list[float] = []
+        #: the lowest infeasibility before the current window (kept as iterations leave the window)
+        self.best_before = math.inf
 
     def add(self, line: str) -> bool:
         """Read one IPOPT output line; True once the solve has stalled."""
@@ -88,16 +91,17 @@ class StallWatch:
             return False
         self.inf_pr.append(inf_pr)
         self.alpha_pr.append(alpha_pr)
+        if len(self.inf_pr) > self.window:
+            self.best_before = min(self.best_before, self.inf_pr[-self.window - 1])
         return self.stalled()
 
     def stalled(self) -> bool:
-        n = len(self.inf_pr)
-        if n < max(self.min_iterations, self.window + 1):
+        if len(self.inf_pr) < max(self.min_iterations, self.window + 1):
             return False
-        recent = self.inf_pr[-self.window :]
-        before = min(self.inf_pr[: -self.window])
         steps = sorted(self.alpha_pr[-self.window :])
-        return steps[len(steps) // 2] < self.tiny_step and min(recent) > self.no_progress * before
+        if steps[len(steps) // 2] >= self.tiny_step:
+            return False
+        return min(self.inf_pr[-self.window :]) > self.no_progress * self.best_before
 
 
 class IterationRecorder(ca.Callback):
