@@ -16,7 +16,7 @@ import numpy as np
 
 T_START = time.perf_counter()
 from racesim import recording  # noqa: E402  (timed: imports rerun)
-from racesim.recording import CORNERS, Recording  # noqa: E402
+from racesim.io.recording import CORNERS, Recording  # noqa: E402
 
 T_IMPORT = time.perf_counter() - T_START
 

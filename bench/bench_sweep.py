@@ -25,7 +25,7 @@ from pathlib import Path
 import attrs
 import numpy as np
 
-from racesim import yamlio
+from racesim.io import yamlio
 from racesim.sweep import parse_values
 from racesim.sweep.config import SweepConfig
 from racesim.sweep.runner import run_sweep

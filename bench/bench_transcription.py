@@ -26,10 +26,10 @@ import time
 import casadi as ca
 import numpy as np
 
+from racesim.core.variables import Variable, VariableSet
 from racesim.ocp.casadi_lgr import CasadiLGR
 from racesim.ocp.mesh import Radau
 from racesim.ocp.problem import LapProblem
-from racesim.variables import Variable, VariableSet
 
 LENGTH = 2000.0
 

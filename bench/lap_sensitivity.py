@@ -35,7 +35,7 @@ def _plain(value: object) -> object:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from racesim import yamlio
+    from racesim.io import yamlio
     from racesim.lap.solve import SolverOptions, solve_scenario
     from racesim.scenario import load_scenario
     from racesim.surfaces import darlington

@@ -26,7 +26,7 @@ from __future__ import annotations
 import _common
 import numpy as np
 
-from racesim import yamlio
+from racesim.io import yamlio
 from racesim.surfaces.darlington import OvalSpec, camber_variation, generate
 from racesim.surfaces.mesh import track_mesh
 from racesim.track import load_track, track_summary

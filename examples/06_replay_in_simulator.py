@@ -28,8 +28,8 @@ import _common
 import attrs
 import numpy as np
 
-from racesim.csvio import read_csv
 from racesim.drivers.replay import Replay
+from racesim.io.csvio import read_csv
 from racesim.model import CarOnTrack
 from racesim.scenario import load_scenario
 from racesim.sim.options import SimulationOptions

@@ -3,7 +3,7 @@
 Run: ``python examples/07_custom_component.py [--small]``.
 
 * :class:`TanhTyre` subclasses :class:`racesim.tyres.base.Tyre`: a frozen attrs ``Params`` class
-  whose fields use :func:`racesim.params.quantity` (units, description, default, bounds; the
+  whose fields use :func:`racesim.core.params.quantity` (units, description, default, bounds; the
   YAML loader validates against them), and ``forces(kappa, alpha, fz)`` written with ``casadi``
   functions only, so the same code runs on floats (the rigs, the simulator) and on symbols (the
   optimal-control problem): a friction-circle tyre ``F = mu |F_z| tanh(C rho / (mu |F_z|))``
@@ -14,7 +14,7 @@ Run: ``python examples/07_custom_component.py [--small]``.
   ``caution`` parameter (fraction of the reference speed it aims for) by extending the Params
   class and overriding ``reset``.
 
-Both are registered at run time with :func:`racesim.registry.register` (for a package, use an
+Both are registered at run time with :func:`racesim.core.registry.register` (for a package, use an
 entry point instead: ``plugins/racesim-brush-tyre/`` is a complete out-of-tree tyre plug-in with
 its own ``pyproject.toml``, ``[project.entry-points."racesim.tyres"] brush = ...`` and tests;
 ``racesim plugins`` lists everything registered). Then a car file names ``model: example_tanh``
@@ -35,10 +35,11 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from racesim import registry, yamlio
+from racesim.core import registry
+from racesim.core.params import quantity
 from racesim.drivers.lookup import PeriodicTable
 from racesim.drivers.path_following import PathFollowing, PathFollowingParams
-from racesim.params import quantity
+from racesim.io import yamlio
 from racesim.tyres.base import Tyre, TyreForces
 
 

@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import _common
 
-from racesim import yamlio
-from racesim.errors import SolveError
+from racesim.core.errors import SolveError
+from racesim.io import yamlio
 
 
 def main() -> int:

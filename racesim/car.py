@@ -20,12 +20,12 @@ from typing import Any
 
 import attrs
 
-from racesim import params as _params
-from racesim import yamlio
 from racesim.aero.base import Aero
 from racesim.chassis import CORNERS, Chassis
-from racesim.errors import ConfigError
-from racesim.loading import SCHEMA_VERSION, check_keys, check_schema, load_component
+from racesim.core import params as _params
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
+from racesim.io.loading import SCHEMA_VERSION, check_keys, check_schema, load_component
 from racesim.powertrains.base import Powertrain
 from racesim.suspensions.base import StaticSetup, Suspension
 from racesim.tyres.base import Tyre
@@ -94,7 +94,7 @@ def car_from_mapping(data: Any, *, file: str | None = None) -> Car:
         raise ConfigError("wrong type", file=file, key="name", expected="a string", found=name)
     chassis_entry = data["chassis"]
     if isinstance(chassis_entry, str):
-        from racesim.loading import resolve_reference
+        from racesim.io.loading import resolve_reference
 
         ref = resolve_reference(chassis_entry, file, "chassis")
         chassis = _params.from_mapping(Chassis, yamlio.load(ref), file=str(ref), ignore=("schema_version",))

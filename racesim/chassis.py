@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import attrs
 
-from racesim.params import quantity, vector
+from racesim.core.params import quantity, vector
 
 CORNERS: tuple[str, str, str, str] = ("fr", "fl", "rr", "rl")
 

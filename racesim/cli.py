@@ -1,7 +1,7 @@
 """The ``racesim`` command line.
 
 Every subcommand lives in its own module under :mod:`racesim.commands`. Errors the project
-raises on purpose (:class:`~racesim.errors.RacesimError`) print one line on stderr and exit
+raises on purpose (:class:`~racesim.core.errors.RacesimError`) print one line on stderr and exit
 with code 2 (bad input) or 3 (a solve that did not converge, still saved); nothing else is
 caught, so a real bug still shows its traceback.
 """
@@ -15,8 +15,8 @@ import sys
 from collections.abc import Sequence
 
 from racesim import __version__
-from racesim.errors import ConfigError, RacesimError, SolveError
-from racesim.outdir import finish_outputs
+from racesim.core.errors import ConfigError, RacesimError, SolveError
+from racesim.io.outdir import finish_outputs
 
 EXIT_BAD_INPUT = 2
 EXIT_NOT_CONVERGED = 3

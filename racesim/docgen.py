@@ -3,7 +3,7 @@
 Both references are built from the code so they cannot drift from it:
 
 * ``docs/yaml_reference.md`` from the parameter classes' field metadata
-  (:func:`racesim.params.reference_rows`): :class:`racesim.chassis.Chassis`, the ``Params`` class
+  (:func:`racesim.core.params.reference_rows`): :class:`racesim.chassis.Chassis`, the ``Params`` class
   of every component registered under racesim's entry-point groups, the top-level keys of car
   (``racesim.car._CAR_KEYS``), track (``racesim.track.TRACK_KEYS`` if defined, plus attrs
   parameter classes in :mod:`racesim.track` and ``racesim.surfaces.*``), scenario
@@ -34,7 +34,7 @@ from typing import Any
 import attrs
 
 import racesim
-from racesim import params as _params
+from racesim.core import params as _params
 
 #: Generated files, relative to the docs folder.
 YAML_REFERENCE = "yaml_reference.md"
@@ -216,7 +216,7 @@ def key_table(keys: Mapping[str, Any], notes: Mapping[str, str] | None = None) -
 # --------------------------------------------------------------------------- components
 def own_components(kind: str) -> tuple[dict[str, type], dict[str, str]]:
     """Registered racesim classes of a kind (key -> class) and broken built-ins (key -> reason)."""
-    from racesim import registry
+    from racesim.core import registry
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -233,7 +233,7 @@ def own_components(kind: str) -> tuple[dict[str, type], dict[str, str]]:
 
 
 def _components_section() -> tuple[list[str], dict[type, list[str]]]:
-    from racesim import registry
+    from racesim.core import registry
 
     lines = ["## Components", ""]
     lines += [
@@ -391,7 +391,7 @@ def yaml_reference() -> str:
     head = [
         "# YAML file reference",
         "",
-        _GENERATED.format(what="parameter-class metadata, racesim/params.py"),
+        _GENERATED.format(what="parameter-class metadata, racesim/core/params.py"),
         "",
         "Every file starts with `schema_version: 1`. Values are in SI units and angles in radians; a key",
         "marked `(or NAME_deg)` may instead be given in degrees with the `_deg` suffix. Ranges: `[a, b]`",
@@ -492,7 +492,7 @@ def stale_files(docs_dir: Path, rendered: Mapping[str, str] | None = None) -> li
 
 def write(docs_dir: Path) -> list[Path]:
     """Regenerate every file (all rendered before any is written; each written atomically)."""
-    from racesim.yamlio import atomic_write_text
+    from racesim.io.atomic import atomic_write_text
 
     rendered = render()
     Path(docs_dir).mkdir(parents=True, exist_ok=True)

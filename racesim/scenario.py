@@ -24,10 +24,10 @@ from typing import Any
 
 import attrs
 
-from racesim import yamlio
 from racesim.car import Car, load_car
-from racesim.errors import ConfigError
-from racesim.loading import check_keys, check_schema, resolve_reference
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
+from racesim.io.loading import check_keys, check_schema, resolve_reference
 
 #: Optional sections: name -> loader(mapping, file, key) returning a validated object.
 SECTIONS: dict[str, Callable[[Any, str | None, str], Any]] = {}

@@ -39,10 +39,11 @@ from typing import Any
 
 import numpy as np
 
-from racesim import registry, yamlio
-from racesim.errors import ConfigError
-from racesim.loading import check_keys, check_schema
-from racesim.params import close_matches
+from racesim.core import registry
+from racesim.core.errors import ConfigError
+from racesim.core.params import close_matches
+from racesim.io import yamlio
+from racesim.io.loading import check_keys, check_schema
 
 _TOP = {
     "schema_version": True,

@@ -16,7 +16,7 @@ report both the norm (A6) and the RMS ``||e||_2 / sqrt(k)``.
 
 CSV input: columns ``front_ride_height_m, rear_ride_height_m, roll_rad, sideslip_rad`` and
 ``CD_x, CD_y, CD_z, CM_x, CM_y, CM_z`` (any order, other columns ignored), read with
-:mod:`racesim.csvio`.
+:mod:`racesim.io.csvio`.
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ from typing import Any
 import attrs
 import numpy as np
 
-from racesim import csvio
 from racesim.aero.polynomial import COEFFICIENTS, PolynomialAero, PolynomialAeroParams, design_matrix, exponents
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.io import csvio
 
 #: CSV column names of the inputs and outputs.
 INPUT_COLUMNS: tuple[str, ...] = ("front_ride_height_m", "rear_ride_height_m", "roll_rad", "sideslip_rad")

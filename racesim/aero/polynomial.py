@@ -48,7 +48,8 @@ import casadi as ca
 import numpy as np
 
 from racesim.aero.base import Aero, AeroCoefficients, AeroLoads
-from racesim.params import quantity, vector
+from racesim.core.component import PathConstraint
+from racesim.core.params import quantity, vector
 
 #: Names of the six coefficients, in storage order.
 COEFFICIENTS: tuple[str, ...] = ("cd_x", "cd_y", "cd_z", "cm_x", "cm_y", "cm_z")
@@ -204,10 +205,10 @@ class PolynomialAero(Aero):
             coefficients=c,
         )
 
-    def constraints(self, front_ride_height: Any, rear_ride_height: Any, roll: Any, sideslip: Any) -> list[Any]:
+    def constraints(
+        self, front_ride_height: Any, rear_ride_height: Any, roll: Any, sideslip: Any
+    ) -> list[PathConstraint]:
         """``f_rh - min_front_ride_height >= 0``: the splitter stays above the road / inside the map."""
-        from racesim.powertrains.base import PathConstraint
-
         clearance = front_ride_height - self.params.min_front_ride_height
         return [PathConstraint("splitter_clearance", clearance, 0.0, float("inf"), 0.01)]
 

@@ -48,8 +48,8 @@ from pathlib import Path
 import numpy as np
 
 from racesim.aero.fit import INPUT_COLUMNS, OUTPUT_COLUMNS
-from racesim.csvio import format_csv
-from racesim.yamlio import atomic_write_text
+from racesim.io.atomic import atomic_write_text
+from racesim.io.csvio import format_csv
 
 #: Table A2 geometry used by the moments (CoG to axles, moment arm), m.
 A, B, M_ARM = 1.325, 1.465, 2.794

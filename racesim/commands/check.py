@@ -6,8 +6,8 @@ import argparse
 import json
 from typing import Any
 
-from racesim import yamlio
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
 
 NAME = "check"
 HELP = "validate a car, track, scenario or sweep file and print a summary"
@@ -45,7 +45,7 @@ def car_summary(car: Any) -> dict[str, Any]:
 def named_models(sc: Any) -> dict[str, str]:
     """Resolve every model class the scenario names outside the car and track files (the driver, the
     optimal-control backend): an unknown or misspelt one is a ConfigError now, not at solve or simulate."""
-    from racesim import registry
+    from racesim.core import registry
 
     found: dict[str, str] = {}
     driver = sc.section("driver")

@@ -19,8 +19,8 @@ from pathlib import Path
 
 from racesim.cliargs import INTERVALS
 from racesim.commands.check import _print_text, summarise
-from racesim.outdir import FORCE_HELP, prepare_output_dir
-from racesim.yamlio import atomic_write_text
+from racesim.io.atomic import atomic_write_text
+from racesim.io.outdir import FORCE_HELP, prepare_output_dir
 
 NAME = "demo"
 HELP = "the default job: validate, static set-up, optimal laps on the flat and curved surfaces, recording"
@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _record_track(scenario_path: str, out: Path) -> None:
-    from racesim.recording import Recording
+    from racesim.io.recording import Recording
     from racesim.scenario import load_scenario
     from racesim.surfaces.mesh import track_mesh
 

@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
             return EXIT_STALE
         print(f"racesim docs: {', '.join(str(out / n) for n in rendered)} up to date")
         return 0
-    from racesim.yamlio import atomic_write_text
+    from racesim.io.atomic import atomic_write_text
 
     out.mkdir(parents=True, exist_ok=True)
     for name, text in rendered.items():

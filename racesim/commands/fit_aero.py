@@ -14,12 +14,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from racesim import yamlio
 from racesim.aero.fit import fit_csv
 from racesim.aero.polynomial import COEFFICIENTS, PolynomialAero
 from racesim.cliargs import finite
-from racesim.component import Component
-from racesim.errors import ConfigError
+from racesim.core.component import Component
+from racesim.core.errors import ConfigError
+from racesim.io import atomic, yamlio
 
 NAME = "fit-aero"
 HELP = "fit the polynomial aero map (paper Appendix 3) to a wind-tunnel CSV"
@@ -119,5 +119,5 @@ def run(args: argparse.Namespace) -> int:
         block += header + yamlio.dumps({"aero": aero.to_mapping()}) + END + "\n"
         new_text = inline_block(text, block, file=str(car))
         yamlio.loads(new_text, file=car)  # still valid YAML
-        print(f"wrote {yamlio.atomic_write_text(car, new_text)}")
+        print(f"wrote {atomic.atomic_write_text(car, new_text)}")
     return 0

@@ -4,7 +4,7 @@ The paper's secondary optimal-control problem (Sections 2–3; :mod:`racesim.fit
 with CasADi + IPOPT; IPOPT prints one line per iteration on stdout. Writes the track YAML
 (loadable by :func:`racesim.track.load_track`), ``NAME_fit_report.json`` and
 ``NAME_fit_residuals.png`` beside it, atomically and only after the solve. Ctrl-C or SIGTERM
-(handler installed before the survey is read: :class:`racesim.sim.interrupts.SignalGuard`) stops
+(handler installed before the survey is read: :class:`racesim.core.interrupts.SignalGuard`) stops
 IPOPT at its next iteration, writes the last iterate marked incomplete (``"incomplete": true`` in
 the report, ``# INCOMPLETE`` in the YAML), leaves no file half-written and exits 130; a signal
 before the fit starts exits 130 without writing. Survey frames and formats: :mod:`racesim.fitting.survey`.
@@ -21,7 +21,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.run import fit_survey, output_paths
 from racesim.fitting.survey import BANKING_SIGNS, FORMATS, detect_format, read_survey
@@ -79,7 +79,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import sys
 
-    from racesim.sim.interrupts import SignalGuard
+    from racesim.core.interrupts import SignalGuard
 
     with SignalGuard() as guard:
         try:

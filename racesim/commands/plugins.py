@@ -6,7 +6,7 @@ import argparse
 import json
 import warnings
 
-from racesim import registry
+from racesim.core import registry
 
 NAME = "plugins"
 HELP = "list registered components (built-in and plug-ins)"

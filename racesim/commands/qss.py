@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from racesim.cliargs import finite
-from racesim.outdir import FORCE_HELP, prepare_output_dir
-from racesim.yamlio import atomic_write_text
+from racesim.io.atomic import atomic_write_text
+from racesim.io.outdir import FORCE_HELP, prepare_output_dir
 
 NAME = "qss"
 HELP = "quasi-steady-state lap: envelope from the full model, speed profile on the centre line"

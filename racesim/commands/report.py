@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from racesim.outdir import FORCE_HELP
+from racesim.io.outdir import FORCE_HELP
 
 NAME = "report"
 HELP = "figure pages and an index (lap times beside the paper's Table 1) from solve/simulate results"
@@ -19,13 +19,13 @@ HELP = "figure pages and an index (lap times beside the paper's Table 1) from so
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("dir", type=Path, help="a solve or simulate output folder")
-    parser.add_argument("--telemetry", type=Path, help="measured lap CSV to overlay (racesim.telemetry format)")
+    parser.add_argument("--telemetry", type=Path, help="measured lap CSV to overlay (racesim.io.telemetry format)")
     parser.add_argument("--out", type=Path, help="report folder (default DIR/report)")
     parser.add_argument("--force", action="store_true", help=FORCE_HELP)
 
 
 def run(args: argparse.Namespace) -> int:
-    from racesim.outdir import prepare_output_dir
+    from racesim.io.outdir import prepare_output_dir
     from racesim.report.build import build_report, prepare
 
     prepared = prepare(args.dir, args.telemetry)

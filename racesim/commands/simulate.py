@@ -3,7 +3,7 @@
 Forward time-domain simulation (racesim.sim) with the scenario's ``simulation:`` and ``driver:``
 sections. Writes ``summary.json`` and ``trajectory.csv``; Ctrl-C or SIGTERM stops within a chunk,
 writes the trajectory so far (``"complete": false``) and exits 130. The handler
-(:class:`racesim.sim.interrupts.SignalGuard`) is installed before the scenario is loaded, so a
+(:class:`racesim.core.interrupts.SignalGuard`) is installed before the scenario is loaded, so a
 signal while loading or compiling also exits 130 without a traceback (``summary.json`` says
 ``"phase": "setup"`` once the output folder exists). ``summary.json`` is written before
 ``trajectory.csv`` (:func:`racesim.sim.output.write_run`).
@@ -15,7 +15,7 @@ import argparse
 from pathlib import Path
 
 from racesim.cliargs import whole
-from racesim.outdir import FORCE_HELP
+from racesim.io.outdir import FORCE_HELP
 
 NAME = "simulate"
 EXIT_INTERRUPTED = 130
@@ -34,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from racesim.sim.interrupts import SignalGuard
+    from racesim.core.interrupts import SignalGuard
 
     with SignalGuard() as guard:  # from the very start: Ctrl-C while loading or compiling exits cleanly too
         state: dict = {}
@@ -50,7 +50,7 @@ def _interrupted_in_setup(state: dict) -> int:
     import json
     import sys
 
-    from racesim.yamlio import atomic_write_text
+    from racesim.io.atomic import atomic_write_text
 
     out = state.get("out")
     if out is not None:
@@ -75,10 +75,10 @@ def _interrupted_in_setup(state: dict) -> int:
 def _run(args: argparse.Namespace, guard, state: dict) -> int:
     import attrs
 
-    from racesim import registry
-    from racesim.errors import ConfigError
+    from racesim.core import registry
+    from racesim.core.errors import ConfigError
+    from racesim.io.outdir import prepare_output_dir
     from racesim.model import CarOnTrack
-    from racesim.outdir import prepare_output_dir
     from racesim.scenario import load_scenario
     from racesim.sim.options import SimulationOptions, register_sections
     from racesim.sim.output import write_run
@@ -88,7 +88,7 @@ def _run(args: argparse.Namespace, guard, state: dict) -> int:
     sc = load_scenario(args.scenario)
     lap = None
     if args.telemetry:
-        from racesim.telemetry import load_lap_csv
+        from racesim.io.telemetry import load_lap_csv
 
         lap = load_lap_csv(args.telemetry)
     opts = sc.section("simulation") or SimulationOptions()

@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from racesim.cliargs import DEGREE, INTERVALS
-from racesim.outdir import FORCE_HELP, prepare_output_dir
-from racesim.yamlio import atomic_write_text
+from racesim.io.atomic import atomic_write_text
+from racesim.io.outdir import FORCE_HELP, prepare_output_dir
 
 NAME = "solve"
 HELP = "minimum-lap-time optimal control (LGR collocation + IPOPT) on the scenario's track"
@@ -70,7 +70,7 @@ def outcome_line(kind: str, s: dict[str, Any]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from racesim.sim.interrupts import SignalGuard
+    from racesim.core.interrupts import SignalGuard
 
     # SIGINT/SIGTERM from the very start: while loading, guessing or building they raise (the CLI exits
     # 130); during IPOPT the solver stops at its next iteration and its last iterate is written
@@ -103,12 +103,12 @@ def _run(args: argparse.Namespace, guard: Any) -> int:
     opts = options_from(args, sc)
     lap = None
     if args.telemetry:
-        from racesim.telemetry import load_lap_csv
+        from racesim.io.telemetry import load_lap_csv
 
         lap = load_lap_csv(args.telemetry)
     kinds = ["curved", "flat"] if args.surface == "both" else [args.surface or sc.surface]
     if args.warm_start is not None and not args.warm_start.exists():
-        from racesim.errors import ConfigError
+        from racesim.core.errors import ConfigError
 
         raise ConfigError("warm-start folder or file not found", file=args.warm_start)
     out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario, args.warm_start, args.telemetry))

@@ -51,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def config_from(args: argparse.Namespace):
     import attrs
 
-    from racesim.errors import ConfigError
+    from racesim.core.errors import ConfigError
     from racesim.sweep import load_sweep, parse_set
 
     cfg = load_sweep(args.file)
@@ -83,7 +83,7 @@ def config_from(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     """SIGINT and SIGTERM (handler installed first) both raise KeyboardInterrupt in Python code: the runner
     keeps the finished points and marks the folder interrupted; before the folder opens nothing is written."""
-    from racesim.sim.interrupts import SignalGuard
+    from racesim.core.interrupts import SignalGuard
 
     with SignalGuard(hook=False):  # SIGTERM behaves as Ctrl-C
         return _run(args)

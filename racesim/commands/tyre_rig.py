@@ -3,7 +3,7 @@
 Writes ``CORNER_curves.png`` (pure-slip force curves at the table loads) and
 ``CORNER_ellipse.png`` (combined slip inside the friction ellipse) per corner; with ``--all``
 also the aero rig (``aero_coefficients.png``, ``aero_forces.png``) and the suspension rig
-(``suspension_ride_heights.png``). ``--out`` follows :func:`racesim.outdir.prepare_output_dir`:
+(``suspension_ride_heights.png``). ``--out`` follows :func:`racesim.io.outdir.prepare_output_dir`:
 an existing non-empty folder needs ``--force`` (which only empties a folder racesim made).
 """
 
@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 
 from racesim.chassis import CORNERS
-from racesim.outdir import FORCE_HELP
+from racesim.io.outdir import FORCE_HELP
 
 NAME = "tyre-rig"
 HELP = "plot tyre force curves and friction ellipses of a car (--all: aero and suspension rigs too)"
@@ -29,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from racesim.car import load_car
-    from racesim.outdir import prepare_output_dir
+    from racesim.io.outdir import prepare_output_dir
     from racesim.rigs import aero_rig, suspension_rig, tyre_rig
 
     car = load_car(args.car)

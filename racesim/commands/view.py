@@ -17,7 +17,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 
 NAME = "view"
 HELP = "open a recording (.rrd) in the rerun viewer, or print how to open it elsewhere"

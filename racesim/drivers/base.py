@@ -1,14 +1,14 @@
 """Driver component interface (forward simulation, :mod:`racesim.sim`).
 
 A driver sees the time, the simulator state and the model's named outputs, and returns
-**targets** for the actuator layer (:mod:`racesim.sim.actuator`):
+**targets** for the actuator layer (:mod:`racesim.model.actuator`):
 
 * ``longitudinal = "pedals"``: ``steer`` (rad, positive right), ``throttle`` and ``brake`` (0..1);
 * ``longitudinal = "slips"``: ``steer`` and ``kappa_fr``, ``kappa_fl``, ``kappa_rr``, ``kappa_rl``.
 
 Optional feed-forward targets (zero when absent): ``steer_rate`` (rad/s), ``steer_acc`` (rad/s^2) and,
 in slips mode, ``kappa_rate_fr`` ... ``kappa_rate_rl`` (1/s): how fast the driver's references move,
-so the actuator's trackers follow them without lag (:mod:`racesim.sim.actuator`).
+so the actuator's trackers follow them without lag (:mod:`racesim.model.actuator`).
 
 Set ``symbolic = True`` when :meth:`targets` uses only ``casadi`` functions (``ca.if_else``,
 ``ca.fmin``, interpolants, no Python ``if`` on the inputs): the simulator then compiles the driver
@@ -21,7 +21,7 @@ from __future__ import annotations
 from abc import abstractmethod
 from typing import Any, ClassVar
 
-from racesim.component import Component
+from racesim.core.component import Component
 
 
 class Driver(Component):

@@ -12,7 +12,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 
 
 def _grid(x: Any, values: Any, name: str) -> tuple[np.ndarray, np.ndarray]:

@@ -1,7 +1,7 @@
 """Time-varying LQR gains along a recorded lap, from the simulator's own model (no second model).
 
-The plant is the simulator's ODE ``x_dot = F(x, a(x, T))`` (:class:`racesim.sim.stepper.StageSolver`
-with the actuator :class:`racesim.sim.actuator.Actuator` in slips mode) written in distance,
+The plant is the simulator's ODE ``x_dot = F(x, a(x, T))`` (:class:`racesim.model.stepper.StageSolver`
+with the actuator :class:`racesim.model.actuator.Actuator` in slips mode) written in distance,
 ``dx/ds = F / s_dot`` (eq. 23), for the error ``e = x - x_ref(s)`` of the eleven states other than
 ``s`` (references are looked up at the car's own ``s``, so there is no distance error). Linearised
 at each reference row ``k`` in the targets ``T = (steer, kappa_fr, kappa_fl, kappa_rr, kappa_rl)``
@@ -36,7 +36,7 @@ def linearise(
     ``x_ref`` (N x 12) simulator states, ``t_ref`` (N x len(actuator.target_names)) targets,
     ``fz_ref`` (N x 4) loads (N, negative) as the Newton solve's start.
     """
-    from racesim.sim.stepper import StageSolver
+    from racesim.model.stepper import StageSolver
 
     stage = StageSolver(model, newton_iterations)
     nx, nt = stage.nx, len(actuator.target_names)

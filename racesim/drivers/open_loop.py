@@ -11,11 +11,11 @@ from typing import Any
 
 import numpy as np
 
-from racesim.csvio import read_csv
+from racesim.core.errors import ConfigError
 from racesim.drivers.base import Driver
 from racesim.drivers.lookup import Table
-from racesim.errors import ConfigError
-from racesim.loading import resolve_reference
+from racesim.io.csvio import read_csv
+from racesim.io.loading import resolve_reference
 
 CHANNELS = ("steer", "throttle", "brake")
 

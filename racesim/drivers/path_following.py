@@ -26,13 +26,13 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from racesim import params as _params
-from racesim.csvio import read_csv
+from racesim.core import params as _params
+from racesim.core.errors import ConfigError
+from racesim.core.params import quantity
 from racesim.drivers.base import Driver
 from racesim.drivers.lookup import PeriodicTable
-from racesim.errors import ConfigError
-from racesim.loading import resolve_reference
-from racesim.params import quantity
+from racesim.io.csvio import read_csv
+from racesim.io.loading import resolve_reference
 
 
 @attrs.frozen

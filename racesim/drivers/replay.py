@@ -5,7 +5,7 @@ used when present, e.g. all columns of a ``solution.csv`` of ``racesim solve`` o
 of an earlier run) it builds periodic tables in ``s`` and drives with slip targets
 (``longitudinal = "slips"``). The references are the solution's **states** (steer angle, wheel slips),
 which are smooth where its controls (``delta_acc``, ``kappa_rate_*``) chatter; the recorded rates
-enter as the actuator's feed-forward (:mod:`racesim.sim.actuator`), scaled from the reference's
+enter as the actuator's feed-forward (:mod:`racesim.model.actuator`), scaled from the reference's
 time to the simulation's by ``rho = s_dot / s_dot_ref(s)`` (references are functions of ``s``, so
 ``d/dt ref(s) = ref'(s) s_dot``):
 
@@ -40,14 +40,14 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from racesim import params as _params
 from racesim.chassis import CORNERS
-from racesim.csvio import read_csv
+from racesim.core import params as _params
+from racesim.core.errors import ConfigError
+from racesim.core.params import quantity
 from racesim.drivers.base import Driver
 from racesim.drivers.lookup import PeriodicTable, PeriodicVectorTable
-from racesim.errors import ConfigError
-from racesim.loading import resolve_reference
-from racesim.params import quantity
+from racesim.io.csvio import read_csv
+from racesim.io.loading import resolve_reference
 
 COLUMNS = ("s", "u", "n", "chi", "delta", *(f"kappa_{c}" for c in CORNERS))
 #: used when present: starting state, feed-forward rates, time scaling, edge margin
@@ -166,7 +166,7 @@ class Replay(Driver):
     def _gains(self, model: Any, sol: dict[str, np.ndarray], length: float) -> tuple[Any, Any]:
         """Tables ``x_ref(s)`` (11) and ``K(s)`` (5 x 11, row-major) of the LQR (module docstring)."""
         from racesim.drivers.lqr import linearise, periodic_gains
-        from racesim.sim.actuator import Actuator
+        from racesim.model.actuator import Actuator
 
         p = self.params
         actuator = Actuator(model, getattr(self, "actuator", None), mode="slips")

@@ -48,7 +48,7 @@ import math
 import attrs
 import numpy as np
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 
 #: Least separation along the lap of a bridge crossing, in track widths (module docstring).
 CROSSING_MIN_WIDTHS = 10.0

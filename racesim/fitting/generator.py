@@ -31,11 +31,11 @@ from typing import Any
 import attrs
 import numpy as np
 
-from racesim.csvio import format_csv
 from racesim.fitting.survey import BOUNDS3D_REQUIRED, CLOUD_REQUIRED, EDGES_REQUIRED
+from racesim.io.atomic import atomic_write_text
+from racesim.io.csvio import format_csv
 from racesim.surfaces.ribbon import FlatRibbon
 from racesim.surfaces.road import RibbonParams
-from racesim.yamlio import atomic_write_text
 
 _TO_SURVEY = np.array([1.0, -1.0, -1.0])
 #: Columns :func:`write_tum` writes.

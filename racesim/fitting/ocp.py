@@ -63,7 +63,7 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from racesim.errors import ConfigError, SolveError
+from racesim.core.errors import ConfigError, SolveError
 from racesim.fitting.projection import Guess, Hints, lateral, project, station_hints
 from racesim.fitting.survey import Survey
 

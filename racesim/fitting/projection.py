@@ -30,7 +30,7 @@ import attrs
 import numpy as np
 from scipy.spatial import cKDTree
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 from racesim.fitting.crossings import CROSSING_MIN_WIDTHS
 from racesim.fitting.survey import Survey
 from racesim.surfaces.centreline import rotation

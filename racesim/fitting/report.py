@@ -36,8 +36,8 @@ import numpy as np
 
 from racesim.fitting.projection import PROJECTION_WINDOW_WIDTHS, Guess, Hints, project, station_hints
 from racesim.fitting.survey import Survey
+from racesim.io.atomic import atomic_write_text
 from racesim.surfaces.local_data import LOCAL_DATA_NAMES
-from racesim.yamlio import atomic_write_text
 
 #: ``B`` (deg) below which a fitted track counts as adversely banked. Ovals are banked into their
 #: turns (Indianapolis 9 deg, Darlington 23-25 deg: ``B`` of about their turn banking); road
@@ -107,7 +107,7 @@ def summary(res_arrays: dict[str, Any], huber_delta: float) -> dict[str, Any]:
 
 def plot_residuals(res_arrays: dict[str, Any], path: str | Path, title: str = "") -> Path:
     """PNG of every channel's residual along s (atomic write)."""
-    from racesim.plotting import pyplot, save_figure
+    from racesim.io.plotting import pyplot, save_figure
 
     plt = pyplot()
     fig, axes = plt.subplots(len(res_arrays), 1, figsize=(10, 2.2 * len(res_arrays)), sharex=True, squeeze=False)

@@ -43,13 +43,13 @@ from typing import Any
 import attrs
 import numpy as np
 
-from racesim import yamlio
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 from racesim.fitting import report
 from racesim.fitting.export import track_mapping
 from racesim.fitting.ocp import FitOptions, FitResult, fit
 from racesim.fitting.projection import initial_guess
 from racesim.fitting.survey import Survey
+from racesim.io import yamlio
 
 
 def output_paths(out: str | Path) -> dict[str, Path]:

@@ -1,6 +1,6 @@
 """Survey data for track fitting: CSV loaders (``tum``, ``edges3d``, ``bounds3d``, ``cloud``) and input checks.
 
-Every format is read with the strict :mod:`racesim.csvio` reader (header row required; the first
+Every format is read with the strict :mod:`racesim.io.csvio` reader (header row required; the first
 bad value is reported with its line and column) and converted to one :class:`Survey` in racesim's
 inertial axes (x, y horizontal, z DOWN; see :mod:`racesim.surfaces.base`).
 
@@ -62,11 +62,11 @@ from pathlib import Path
 import attrs
 import numpy as np
 
-from racesim.csvio import MAX_BYTES, CsvTable, parse_csv
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 from racesim.fitting.crossings import Crossing, check_crossings, check_winding, plan_turns, station_s
+from racesim.io.csvio import MAX_BYTES, CsvTable, parse_csv
+from racesim.io.textfile import read_text_limited
 from racesim.surfaces.centreline import rotation
-from racesim.textfile import read_text_limited
 
 FORMATS = ("tum", "edges3d", "bounds3d", "cloud")
 TUM_REQUIRED = ("x_m", "y_m", "w_tr_right_m", "w_tr_left_m")

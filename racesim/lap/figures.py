@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from racesim.plotting import pyplot, save_figure
+from racesim.io.plotting import pyplot, save_figure
 
 CORNER_COLOURS = {"fr": "tab:blue", "fl": "magenta", "rr": "black", "rl": "tab:red"}  # paper Fig. 8
 STYLES = ["-", "-.", ":", "--"]

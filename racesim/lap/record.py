@@ -60,7 +60,7 @@ def series_of(table: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
 
 def record_runs(path: Path, surface: Any, runs: dict[str, dict[str, np.ndarray]], *, name: str = "racesim") -> Path:
     """Write ``path`` (.rrd): the track mesh and one entity tree per run (``/runs/<label>``)."""
-    from racesim.recording import Recording
+    from racesim.io.recording import Recording
     from racesim.surfaces.mesh import track_mesh
 
     mesh = track_mesh(surface)

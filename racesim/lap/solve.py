@@ -22,19 +22,19 @@ from typing import Any
 import attrs
 import numpy as np
 
-from racesim import registry
-from racesim.codegen import cache_dir, compiler_found
-from racesim.csvio import format_csv, read_csv
-from racesim.errors import ConfigError, SolveError
+from racesim.core import interrupts, registry
+from racesim.core.codegen import cache_dir, compiler_found
+from racesim.core.errors import ConfigError, SolveError
+from racesim.io.atomic import atomic_write_text
+from racesim.io.csvio import format_csv, read_csv
+from racesim.io.loading import check_keys
+from racesim.io.yamlio import plain
 from racesim.lap import track_defaults
 from racesim.lap.sliding import describe as describe_sliding
 from racesim.lap.sliding import saws, sliding_spans
-from racesim.loading import check_keys
 from racesim.model import CarOnTrack
 from racesim.ocp import InitialGuess, Radau
 from racesim.ocp.mesh import continuation_levels
-from racesim.sim import interrupts
-from racesim.yamlio import atomic_write_text, plain
 
 #: Tuned IPOPT settings for the lap problem. Near the optimum the scaled dual infeasibility of
 #: this problem stalls around 1e-3 while the objective changes by < 1e-8 relative per

@@ -50,12 +50,12 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from racesim import params as _params
 from racesim.car import Car
 from racesim.chassis import CORNERS
+from racesim.core import params as _params
+from racesim.core.variables import VariableSet
 from racesim.model import layout
 from racesim.ocp.problem import LapProblem
-from racesim.variables import VariableSet
 
 #: the rows ``dx/dt = y`` of the lap problem, in the order a guess fills them (``LapProblem.rate_chains``)
 RATE_CHAINS = (

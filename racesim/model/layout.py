@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from racesim.chassis import CORNERS
-from racesim.variables import Variable, VariableSet
+from racesim.core.variables import Variable, VariableSet
 
 
 def body_states() -> list[Variable]:

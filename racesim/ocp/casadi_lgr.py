@@ -37,6 +37,7 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
+from racesim.core import interrupts
 from racesim.ocp.backend import OCPBackend
 from racesim.ocp.duals import transfer_duals
 from racesim.ocp.guess import InitialGuess, guess_on_mesh
@@ -46,7 +47,6 @@ from racesim.ocp.refine import MeshRefinement, interval_errors, refine_mesh
 from racesim.ocp.run import STALLED, run_nlpsol
 from racesim.ocp.solution import OCPSolution, interpolate
 from racesim.ocp.transcription import LGRTranscription
-from racesim.sim import interrupts
 
 #: IPOPT defaults: MUMPS, exact Hessian; pivot order 6 (QAMD) was 15-25 % faster than the automatic
 #: choice at >= 1000 intervals in the feasibility probe; on the lap problem at 500 intervals METIS (5)

@@ -13,10 +13,10 @@ from collections.abc import Mapping
 import attrs
 import numpy as np
 
+from racesim.core.variables import VariableSet
 from racesim.ocp import lgr
 from racesim.ocp.mesh import Mesh
 from racesim.ocp.problem import LapProblem
-from racesim.variables import VariableSet
 
 
 @attrs.frozen(eq=False)

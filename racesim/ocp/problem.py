@@ -22,7 +22,7 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from racesim.variables import VariableSet
+from racesim.core.variables import VariableSet
 
 
 @attrs.frozen

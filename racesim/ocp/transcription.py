@@ -48,7 +48,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from racesim.codegen import compile_functions
+from racesim.core.codegen import compile_functions
 from racesim.ocp import lgr
 from racesim.ocp.mesh import Mesh
 from racesim.ocp.problem import LapProblem

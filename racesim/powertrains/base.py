@@ -5,20 +5,7 @@ from __future__ import annotations
 from abc import abstractmethod
 from typing import Any
 
-import attrs
-
-from racesim.component import Component
-
-
-@attrs.frozen
-class PathConstraint:
-    """``lower <= expr <= upper``; ``nominal`` scales it to order one in the NLP."""
-
-    name: str
-    expr: Any
-    lower: float
-    upper: float
-    nominal: float = 1.0
+from racesim.core.component import Component, PathConstraint
 
 
 class Powertrain(Component):

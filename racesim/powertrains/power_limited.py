@@ -27,8 +27,9 @@ import attrs
 import casadi as ca
 
 from racesim.chassis import CORNERS
-from racesim.params import quantity
-from racesim.powertrains.base import PathConstraint, Powertrain
+from racesim.core.component import PathConstraint
+from racesim.core.params import quantity
+from racesim.powertrains.base import Powertrain
 
 
 def soft_negative_part(t: Any, eps: Any) -> Any:

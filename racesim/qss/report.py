@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from racesim.yamlio import atomic_write_text
+from racesim.io.atomic import atomic_write_text
 
 
 def write_profile(out: Path, res: Any) -> None:
@@ -19,7 +19,7 @@ def write_profile(out: Path, res: Any) -> None:
     buf = io.StringIO()
     np.savetxt(buf, np.column_stack(list(cols.values())), delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
     atomic_write_text(out / "speed_profile.csv", buf.getvalue())
-    from racesim.plotting import pyplot, save_figure
+    from racesim.io.plotting import pyplot, save_figure
 
     plt = pyplot()
 

@@ -6,11 +6,11 @@ from pathlib import Path
 
 import attrs
 
+from racesim.io.telemetry import MeasuredLap, load_lap_csv
 from racesim.report.discover import Results, find_results, surface_of
 from racesim.report.index import LapRow, lap_rows, write_index
 from racesim.report.overlay import Comparison, comparisons
 from racesim.report.pages import TOPICS, reused_pages, simulation_pages, solve_pages, telemetry_page
-from racesim.telemetry import MeasuredLap, load_lap_csv
 
 
 @attrs.frozen(eq=False)

@@ -15,8 +15,8 @@ from typing import Any
 import attrs
 import numpy as np
 
-from racesim.csvio import read_csv
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.io.csvio import read_csv
 
 SOLVE_FILE = "solution.csv"
 SIM_FILE = "trajectory.csv"
@@ -146,7 +146,7 @@ def find_results(folder: str | Path) -> Results:
 
 def surface_of(run: RunData) -> Any:
     """The run's road surface rebuilt from the track or scenario its summary names; None when that fails."""
-    from racesim.errors import RacesimError
+    from racesim.core.errors import RacesimError
 
     try:
         if run.kind == "solve" and run.summary.get("track"):

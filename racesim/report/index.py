@@ -15,10 +15,10 @@ from typing import Any
 
 import attrs
 
-from racesim.plotting import pyplot, save_figure
+from racesim.io.atomic import atomic_write_text
+from racesim.io.plotting import pyplot, save_figure
 from racesim.report.discover import Results
 from racesim.report.pages import TOPICS
-from racesim.yamlio import atomic_write_text
 
 #: The paper's Table 1, s.
 PAPER_TABLE_1 = {"measured": 30.60, "industrial": 29.78, "optimal_flat": 30.48, "optimal_curved": 30.63}

@@ -1,7 +1,7 @@
 """Lap-time deltas of measured and simulated laps against a reference run (the paper's Fig. 6 comparison).
 
 ``delta(s) = t(s) - t_ref(s)`` with both laps aligned at their first common distance
-(:func:`racesim.telemetry.delta_trace`); positive: behind the reference.
+(:func:`racesim.io.telemetry.delta_trace`); positive: behind the reference.
 
 Symbols
 -------
@@ -17,8 +17,8 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
+from racesim.io.telemetry import DeltaTrace, MeasuredLap, delta_trace, lap_from_arrays
 from racesim.report.discover import RunData
-from racesim.telemetry import DeltaTrace, MeasuredLap, delta_trace, lap_from_arrays
 
 
 @attrs.frozen(eq=False)
@@ -55,7 +55,7 @@ def compare(label: str, lap: MeasuredLap, reference: RunData) -> Comparison:
 
 def comparisons(reference: RunData, others: list[RunData], telemetry: MeasuredLap | None = None) -> list[Comparison]:
     """The telemetry lap (first) and every other run against the reference; runs sharing no distance are skipped."""
-    from racesim.errors import ConfigError
+    from racesim.core.errors import ConfigError
 
     out = []
     if telemetry is not None:

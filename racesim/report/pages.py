@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from racesim.io.plotting import pyplot, save_figure
 from racesim.lap import figures
-from racesim.plotting import pyplot, save_figure
 from racesim.report.discover import RunData
 from racesim.report.overlay import Comparison
 

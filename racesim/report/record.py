@@ -3,7 +3,7 @@
 Each run is logged as ``/runs/<label>`` with the car pose following the road
 (:func:`racesim.lap.record.body_rotations` from ``s, n, chi``) and the series of
 :func:`racesim.lap.record.series_of`; a measured lap is logged with
-:meth:`racesim.recording.Recording.log_telemetry` (speed, lateral, and the delta to the reference).
+:meth:`racesim.io.recording.Recording.log_telemetry` (speed, lateral, and the delta to the reference).
 """
 
 from __future__ import annotations
@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from racesim.io.telemetry import MeasuredLap
 from racesim.lap.record import body_rotations, series_of
 from racesim.report.discover import RunData
 from racesim.report.overlay import compare
-from racesim.telemetry import MeasuredLap
 
 #: Inertial z-down axes to the mesh's z-up plotting frame (as racesim.lap.record.record_runs).
 FLIP = np.diag([1.0, -1.0, -1.0])
@@ -33,7 +33,7 @@ def record_results(
 ) -> Path:
     """Write ``path`` (.rrd): the track mesh, every run, and the telemetry lap with its delta to
     ``reference`` (default the first run)."""
-    from racesim.recording import Recording
+    from racesim.io.recording import Recording
     from racesim.surfaces.mesh import track_mesh
 
     with Recording(path, recording_name=name, world_z_down=False) as rec:
@@ -55,7 +55,7 @@ def _log_run(rec: Any, surface: Any, run: RunData) -> None:
 
 
 def _delta_or_none(telemetry: MeasuredLap, reference: RunData) -> Any:
-    from racesim.errors import ConfigError
+    from racesim.core.errors import ConfigError
 
     try:
         return compare("measured", telemetry, reference).delta
@@ -93,7 +93,7 @@ def record_solve(
 
 
 def _record(path: Any, surface: Any, runs: list[RunData], telemetry: Any, reference: RunData, name: str) -> Path:
-    from racesim.recording import Recording
+    from racesim.io.recording import Recording
     from racesim.surfaces.mesh import track_mesh
 
     if telemetry is None or _delta_or_none(telemetry, reference) is not None:

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from racesim.csvio import format_csv
+from racesim.io.atomic import atomic_write_text
+from racesim.io.csvio import format_csv
 from racesim.report.discover import RunData, load_folder
-from racesim.yamlio import atomic_write_text
 
 
 def synthetic_lap(
@@ -43,7 +43,7 @@ def synthetic_lap(
 
 
 def write_synthetic_lap(run: RunData, path: str | Path, **options: float) -> Path:
-    """Write :func:`synthetic_lap` as a telemetry CSV (``racesim.telemetry`` format), labelled synthetic."""
+    """Write :func:`synthetic_lap` as a telemetry CSV (``racesim.io.telemetry`` format), labelled synthetic."""
     cols = synthetic_lap(run, **options)
     slower = options.get("slower", 0.01)
     comments = [

@@ -12,6 +12,6 @@ function writing PNG files with matplotlib's Agg backend (atomically: temporary 
 
 from __future__ import annotations
 
-from racesim.plotting import pyplot, save_figure
+from racesim.io.plotting import pyplot, save_figure
 
 __all__ = ["pyplot", "save_figure"]

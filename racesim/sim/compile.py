@@ -1,4 +1,4 @@
-"""The simulator's step compiled to C and loaded (:mod:`racesim.codegen`, cache ``$RACESIM_CACHE_DIR/jit``).
+"""The simulator's step compiled to C and loaded (:mod:`racesim.core.codegen`, cache ``$RACESIM_CACHE_DIR/jit``).
 
 A second run with the same model and driver loads the shared library without compiling. Any
 failure falls back to the CasADi virtual machine (the uncompiled Function) with a warning.
@@ -11,8 +11,8 @@ import warnings
 
 import casadi as ca
 
-from racesim.codegen import compile_functions
-from racesim.errors import SolveError
+from racesim.core.codegen import compile_functions
+from racesim.core.errors import SolveError
 
 
 def compiled(fn: ca.Function, *, flags: tuple[str, ...] | None = None) -> ca.Function:

@@ -22,7 +22,7 @@ import numpy as np
 
 from racesim.chassis import CORNERS
 
-#: Newton residual (scaled, :class:`racesim.sim.stepper.StageSolver`) above which a step has failed.
+#: Newton residual (scaled, :class:`racesim.model.stepper.StageSolver`) above which a step has failed.
 RESIDUAL_LIMIT = 1e-4
 
 

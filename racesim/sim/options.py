@@ -6,9 +6,9 @@ from typing import Any
 
 import attrs
 
-from racesim import params as _params
-from racesim.errors import ConfigError
-from racesim.params import quantity
+from racesim.core import params as _params
+from racesim.core.errors import ConfigError
+from racesim.core.params import quantity
 
 EVENTS = ("lap_complete", "off_track", "loss_of_control", "tyre_lift", "solver_failure")
 METHODS = ("rk4", "idas")

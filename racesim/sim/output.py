@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from racesim.csvio import format_csv
-from racesim.yamlio import atomic_write_text
+from racesim.io.atomic import atomic_write_text
+from racesim.io.csvio import format_csv
 
 
 def trajectory_table(result: Any, surface: Any) -> tuple[list[str], np.ndarray]:

@@ -2,10 +2,10 @@
 
 One step of ``h`` seconds (default 5 ms):
 
-1. solve the implicit rows at the current state (loads, accelerations; :class:`~racesim.sim.stepper.StageSolver`)
+1. solve the implicit rows at the current state (loads, accelerations; :class:`~racesim.model.stepper.StageSolver`)
    and evaluate the model's named outputs;
 2. the driver turns time, state and outputs into targets; the actuator
-   (:mod:`racesim.sim.actuator`) into the controls ``delta_acc``, ``kappa_rate_*``, held over the step;
+   (:mod:`racesim.model.actuator`) into the controls ``delta_acc``, ``kappa_rate_*``, held over the step;
 3. advance: RK4 (the remaining three stages, loads solved at each) or IDAS over ``h``.
 
 A driver with ``symbolic = True`` is compiled into the step and ``chunk_time / h`` steps run in one
@@ -24,12 +24,12 @@ import casadi as ca
 import numpy as np
 
 from racesim.chassis import CORNERS
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.model.actuator import Actuator, ActuatorParams
+from racesim.model.stepper import StageSolver, idas_integrator, track_data
 from racesim.sim import events as _events
-from racesim.sim.actuator import Actuator, ActuatorParams
 from racesim.sim.compile import compiled
 from racesim.sim.options import SimulationOptions
-from racesim.sim.stepper import StageSolver, idas_integrator, track_data
 from racesim.sim.trim import TRIMMED, Trim
 
 #: Model outputs stored in every trajectory row.

@@ -28,7 +28,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from racesim.sim.stepper import StageSolver, track_data
+from racesim.model.stepper import StageSolver, track_data
 
 #: State entries the trim solves for.
 TRIMMED = ("v", "delta", "chi", "omega_z")

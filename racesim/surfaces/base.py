@@ -42,7 +42,7 @@ from __future__ import annotations
 from abc import abstractmethod
 from typing import Any
 
-from racesim.component import Component
+from racesim.core.component import Component
 
 
 class Surface(Component):

@@ -47,7 +47,7 @@ import attrs
 import numpy as np
 from scipy.optimize import brentq, least_squares
 
-from racesim import yamlio
+from racesim.io import yamlio
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 

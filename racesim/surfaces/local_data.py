@@ -22,7 +22,7 @@ half_width_right    m        distance from the centre line to the right boundary
 
 from __future__ import annotations
 
-from racesim.variables import Variable, VariableSet
+from racesim.core.variables import Variable, VariableSet
 
 _ROWS = [
     ("Omega_x", "rad/m", "Darboux curvature about t (eq. 4)", 1e-3),

@@ -16,8 +16,8 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from racesim.errors import ConfigError
-from racesim.params import quantity, vector
+from racesim.core.errors import ConfigError
+from racesim.core.params import quantity, vector
 from racesim.surfaces.base import Surface
 from racesim.surfaces.centreline import CentreLine
 from racesim.surfaces.geometry import Geometry, Gravity, Kinematics, exact_geometry, gravity, kinematics
@@ -164,7 +164,7 @@ class RoadSurface(Surface):
 
     @classmethod
     def from_mapping(cls, data: Any, *, file: str | None = None, key: str = "", ignore: tuple[str, ...] = ("model",)):
-        from racesim import params as _params
+        from racesim.core import params as _params
 
         return cls(_params.from_mapping(cls.Params, data, file=file, key=key, ignore=ignore), file=file, key=key)
 

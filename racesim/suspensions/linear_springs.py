@@ -41,7 +41,7 @@ loads.
 Bump stops (optional, off by default): beyond ``X_b = X_static + gap`` a corner stiffens from
 ``k`` to ``k + k_b``. Written as travel from load, with ``X_lin = |F|/k - p`` and
 ``r = k_b / (k + k_b)``: ``X = X_lin - r smax(X_lin - X_b, 0)`` where ``smax`` is
-:func:`racesim.smooth.smooth_max` with width ``bump_smooth`` (the exact inverse of the
+:func:`racesim.core.smooth.smooth_max` with width ``bump_smooth`` (the exact inverse of the
 piecewise-linear spring when the width is zero). ``k_b = 0`` gives the linear spring exactly.
 The static set-up assumes the stops are clear (``gap > 0``); the smoothing then moves the
 static travel by at most ``r bump_smooth^2 / (4 gap)``.
@@ -54,8 +54,8 @@ from typing import Any
 import attrs
 import casadi as ca
 
-from racesim.params import quantity
-from racesim.smooth import smooth_max
+from racesim.core.params import quantity
+from racesim.core.smooth import smooth_max
 from racesim.suspensions.base import Posture, StaticSetup, Suspension
 
 

@@ -24,10 +24,10 @@ from typing import Any
 
 import attrs
 
-from racesim import yamlio
-from racesim.errors import ConfigError
-from racesim.loading import check_schema, resolve_reference
-from racesim.params import close_matches
+from racesim.core.errors import ConfigError
+from racesim.core.params import close_matches
+from racesim.io import yamlio
+from racesim.io.loading import check_schema, resolve_reference
 from racesim.sweep.spec import METHODS, Dimension, normalise_path, parse_values
 
 #: top-level keys of a sweep file: key -> {required, description}

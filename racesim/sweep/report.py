@@ -86,6 +86,6 @@ def sensitivity_plot(
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    from racesim.plotting import save_figure
+    from racesim.io.plotting import save_figure
 
     return save_figure(fig, out / "sensitivity.png")

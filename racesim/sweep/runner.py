@@ -25,13 +25,14 @@ from typing import Any, TextIO
 
 import attrs
 
-from racesim.errors import ConfigError, SolveError
+from racesim.core.errors import ConfigError, SolveError
+from racesim.io.atomic import atomic_write_text
+from racesim.io.yamlio import plain
 from racesim.sweep import report
 from racesim.sweep import spec as _spec
 from racesim.sweep.config import SweepConfig, checked_points
 from racesim.sweep.store import Store
 from racesim.sweep.worker import ModelSpec, NominalData, model_key, solve_nominal, solve_point
-from racesim.yamlio import atomic_write_text, plain
 
 
 @attrs.define
@@ -159,9 +160,9 @@ def run_sweep(
 ) -> SweepOutcome:
     """Run (or resume) ``cfg`` into ``out``; returns the outcome (also on Ctrl-C: state 'interrupted').
 
-    ``out`` is locked while the sweep runs and released, its files listed (:mod:`racesim.outdir`), when
+    ``out`` is locked while the sweep runs and released, its files listed (:mod:`racesim.io.outdir`), when
     this returns or raises."""
-    from racesim.outdir import finish_outputs
+    from racesim.io.outdir import finish_outputs
 
     try:
         return _run_sweep(cfg, out, force=force, solver_overrides=solver_overrides, log=log, stream=stream)

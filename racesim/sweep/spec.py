@@ -28,8 +28,8 @@ from typing import Any
 import attrs
 import numpy as np
 
-from racesim.errors import ConfigError
-from racesim.params import close_matches
+from racesim.core.errors import ConfigError
+from racesim.core.params import close_matches
 
 METHODS = ("grid", "random", "lhs")
 PREFIX = "car."

@@ -22,8 +22,8 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-from racesim.errors import ConfigError
-from racesim.yamlio import atomic_write, atomic_write_text
+from racesim.core.errors import ConfigError
+from racesim.io.atomic import atomic_write, atomic_write_text
 
 PLAN = "sweep.json"
 PARTS = "parts"
@@ -61,7 +61,7 @@ class Store:
         classes); parts written under another point set-up (``plan["key"]``, e.g. another
         ``point_max_iter``) stay in the folder but do not count.
         """
-        from racesim.outdir import prepare_output_dir, resume_output_dir
+        from racesim.io.outdir import prepare_output_dir, resume_output_dir
 
         old = self.read_plan()
         if old is not None and not force:

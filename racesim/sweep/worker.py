@@ -31,8 +31,8 @@ from typing import Any
 import attrs
 import numpy as np
 
+from racesim.io.atomic import atomic_write
 from racesim.sweep import spec as _spec
-from racesim.yamlio import atomic_write
 
 #: model key -> _Entry, per worker process (a sweep uses one key; keep a couple for reuse)
 CACHE: dict[str, Any] = {}

@@ -12,7 +12,7 @@ from typing import Any
 
 import attrs
 
-from racesim.component import Component
+from racesim.core.component import Component
 
 
 @attrs.frozen

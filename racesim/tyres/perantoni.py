@@ -39,8 +39,8 @@ from typing import Any
 import attrs
 import casadi as ca
 
-from racesim.params import quantity
-from racesim.smooth import smooth_abs, smooth_max
+from racesim.core.params import quantity
+from racesim.core.smooth import smooth_abs, smooth_max
 from racesim.tyres.base import Tyre, TyreForces
 
 

@@ -10,7 +10,6 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from racesim import yamlio
 from racesim.aero import synthetic
 from racesim.aero.fit import fit_aero, fit_csv, read_wind_tunnel
 from racesim.aero.polynomial import (
@@ -22,8 +21,9 @@ from racesim.aero.polynomial import (
     monomials,
 )
 from racesim.car import load_car
-from racesim.errors import ConfigError
-from racesim.loading import load_component
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
+from racesim.io.loading import load_component
 
 ROOT = Path(__file__).resolve().parents[2]
 CSV = ROOT / "cars" / "data" / "nascar_wind_tunnel.csv"

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from racesim import csvio
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.io import csvio
 
 
 def test_reads_comments_header_and_numbers(tmp_path):

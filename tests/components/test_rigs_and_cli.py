@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from racesim import yamlio
 from racesim.aero.fit import INPUT_COLUMNS, OUTPUT_COLUMNS
 from racesim.aero.polynomial import COEFFICIENTS, design_matrix
 from racesim.car import car_from_mapping, load_car
 from racesim.cli import main
-from racesim.csvio import format_csv
-from racesim.loading import load_component
+from racesim.io import yamlio
+from racesim.io.csvio import format_csv
+from racesim.io.loading import load_component
 from racesim.rigs import aero_rig, suspension_rig, tyre_rig
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -9,9 +9,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from racesim import params
 from racesim.car import load_car
 from racesim.cli import main
+from racesim.core import params
 from racesim.rigs.suspension_rig import downforce_loads, transfer_loads
 from racesim.suspensions.linear_springs import LinearSprings
 

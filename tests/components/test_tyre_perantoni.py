@@ -150,6 +150,6 @@ def test_friction_floor_is_smooth_beyond_the_table_loads():
 
 
 def test_perantoni_is_registered():
-    from racesim import registry
+    from racesim.core import registry
 
     assert registry.resolve("tyres", "perantoni") is PerantoniTyre

@@ -11,10 +11,11 @@ from pathlib import Path
 import attrs
 import pytest
 
-from racesim import docgen, params, registry, scenario
+from racesim import docgen, scenario
 from racesim.chassis import Chassis
 from racesim.cli import main
-from racesim.params import quantity
+from racesim.core import params, registry
+from racesim.core.params import quantity
 from racesim.tyres.base import Tyre, TyreForces
 
 

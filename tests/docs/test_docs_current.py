@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from racesim import docgen, registry
+from racesim import docgen
+from racesim.core import registry
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
 

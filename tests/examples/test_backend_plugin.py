@@ -13,7 +13,8 @@ import re
 from pathlib import Path
 from typing import Any
 
-from racesim import registry, yamlio
+from racesim.core import registry
+from racesim.io import yamlio
 from racesim.lap.solve import solve_scenario
 from racesim.ocp.casadi_lgr import CasadiLGR
 from racesim.scenario import load_scenario

@@ -36,13 +36,13 @@ import attrs
 import numpy as np
 import pytest
 
-from racesim import yamlio
 from racesim.car import load_car
 from racesim.cli import main
-from racesim.csvio import format_csv, read_csv
 from racesim.fitting import generator, ocp, report, survey
 from racesim.fitting.run import fit_survey
-from racesim.loading import load_component
+from racesim.io import yamlio
+from racesim.io.csvio import format_csv, read_csv
+from racesim.io.loading import load_component
 from racesim.model import CarOnTrack
 from racesim.qss.envelope import SteadyStates
 from racesim.track import load_track

@@ -33,11 +33,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from racesim import yamlio
 from racesim.car import load_car
 from racesim.cli import main
 from racesim.fitting import generator, ocp, survey
 from racesim.fitting.run import fit_survey
+from racesim.io import yamlio
 from racesim.model import CarOnTrack
 from racesim.qss.envelope import SteadyStates
 from racesim.surfaces.local_data import LOCAL_DATA_NAMES

@@ -10,7 +10,7 @@ import attrs
 import numpy as np
 import pytest
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 from racesim.fitting import survey
 from racesim.fitting.crossings import Crossing, check_winding
 from racesim.fitting.ocp import FitOptions

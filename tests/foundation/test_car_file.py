@@ -8,9 +8,9 @@ import sys
 
 import pytest
 
-from racesim import yamlio
 from racesim.car import car_from_mapping, load_car
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
 
 
 def test_car_carries_tables_a2_a3(car_file):

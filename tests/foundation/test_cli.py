@@ -9,8 +9,8 @@ import sys
 import pytest
 
 from racesim.cli import main
-from racesim.errors import ConfigError
-from racesim.outdir import finish_outputs, prepare_output_dir
+from racesim.core.errors import ConfigError
+from racesim.io.outdir import finish_outputs, prepare_output_dir
 
 
 def _run(*args):

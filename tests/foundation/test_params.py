@@ -7,8 +7,8 @@ import math
 import attrs
 import pytest
 
-from racesim.errors import ConfigError
-from racesim.params import flatten, from_mapping, quantity, reference_rows, symbolic_view, to_mapping, vector
+from racesim.core.errors import ConfigError
+from racesim.core.params import flatten, from_mapping, quantity, reference_rows, symbolic_view, to_mapping, vector
 
 
 @attrs.frozen

@@ -9,9 +9,10 @@ import warnings
 
 import pytest
 
-from racesim import registry, yamlio
 from racesim.car import car_from_mapping
-from racesim.errors import ConfigError
+from racesim.core import registry
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
 from racesim.tyres.perantoni import PerantoniTyre
 
 
@@ -69,7 +70,7 @@ def test_entry_point_of_wrong_kind_is_refused(monkeypatch):
     ("path", "fragment"),
     [
         ("racesim.suspensions.linear_springs:LinearSprings", "not a subclass of Tyre"),
-        ("racesim.smooth:smooth_abs", "not a subclass of Tyre"),
+        ("racesim.core.smooth:smooth_abs", "not a subclass of Tyre"),
         ("no_such_pkg.mod:Thing", "cannot import module"),
         ("racesim.tyres.perantoni:Nope", "has no attribute"),
         ("os;rm:x", "malformed"),

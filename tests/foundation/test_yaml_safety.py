@@ -9,9 +9,9 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from racesim import yamlio
 from racesim.car import car_from_mapping
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.io import atomic, yamlio
 from racesim.scenario import scenario_from_mapping
 from tests.hardening.strategies import mutate, paths
 
@@ -59,7 +59,7 @@ def test_atomic_write_leaves_no_partial_file(tmp_path, monkeypatch):
 
     monkeypatch.setattr("os.replace", boom)
     with pytest.raises(OSError):
-        yamlio.atomic_write_text(target, "new")
+        atomic.atomic_write_text(target, "new")
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
 
@@ -145,7 +145,7 @@ def test_base_60_numbers_and_digit_separators_are_refused(tmp_path, car_file, ca
 
 
 def test_a_csv_number_with_digit_separators_is_refused():
-    from racesim.csvio import parse_csv
+    from racesim.io.csvio import parse_csv
 
     assert parse_csv("a,b\n1000,2\n").column("a")[0] == 1000.0
     with pytest.raises(ConfigError, match=r"line 2, column 1 \('a'\): bad value.*1_000"):

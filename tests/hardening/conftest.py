@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from racesim import registry
+from racesim.core import registry
 
 
 @pytest.fixture(autouse=True)

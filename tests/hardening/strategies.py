@@ -12,7 +12,7 @@ from typing import Any
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
-from racesim.errors import RacesimError
+from racesim.core.errors import RacesimError
 from tests.hardening.fuzzcount import tried
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -39,7 +39,7 @@ scalars = st.one_of(
     nasty_numbers,
     st.text(max_size=12),
     st.sampled_from(["flat_ribbon", "variable_camber", "path_following", "open_loop", "replay", "perantoni"]),
-    st.sampled_from(["os:system", "racesim.smooth:smooth_abs", "racesim.tyres.perantoni:PerantoniTyre", "a:b"]),
+    st.sampled_from(["os:system", "racesim.core.smooth:smooth_abs", "racesim.tyres.perantoni:PerantoniTyre", "a:b"]),
     st.sampled_from(["../cars/nascar_cup.yaml", "../tracks/darlington.yaml", "/etc/passwd", "", ".", "/"]),
 )
 values = st.recursive(

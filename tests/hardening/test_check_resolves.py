@@ -23,7 +23,7 @@ def _scenario(tmp_path, extra: str):
     [
         ("driver: {model: path_followng}\n", "driver.model", "did you mean 'path_following'"),
         ("solver: {backend: casadi_lgrr}\n", "solver.backend", "did you mean 'casadi_lgr'"),
-        ("driver: {model: 'racesim.errors:ConfigError'}\n", "driver.model", "not a"),
+        ("driver: {model: 'racesim.core.errors:ConfigError'}\n", "driver.model", "not a"),
     ],
 )
 def test_check_resolves_the_models_a_scenario_names(tmp_path, capsys, extra, key, near):

@@ -21,10 +21,11 @@ import yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-from racesim import params, yamlio
 from racesim.car import car_from_mapping
-from racesim.errors import ConfigError
-from racesim.loading import check_schema
+from racesim.core import params
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
+from racesim.io.loading import check_schema
 from racesim.scenario import scenario_from_mapping
 from racesim.track import Track
 from tests.hardening.fuzzcount import tried

@@ -12,9 +12,9 @@ import random
 from hypothesis import given
 from hypothesis import strategies as st
 
-from racesim import csvio, telemetry
 from racesim.aero.fit import INPUT_COLUMNS, OUTPUT_COLUMNS, fit_csv
 from racesim.fitting import survey
+from racesim.io import csvio, telemetry
 from tests.hardening.strategies import WIND_TUNNEL, fuzz, mutate_text, only_racesim_errors
 
 _cell_numbers = st.one_of(

@@ -10,7 +10,7 @@ import yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-from racesim import yamlio
+from racesim.io import yamlio
 from racesim.sweep import load_sweep, parse_set
 from racesim.sweep import spec as sweep_spec
 from tests.hardening.strategies import ROOT, SCENARIO, fuzz, mutate, mutate_text, only_racesim_errors, paths, values

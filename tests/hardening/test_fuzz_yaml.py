@@ -14,10 +14,10 @@ import yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-from racesim import loading, yamlio
 from racesim.car import car_from_mapping
 from racesim.commands.check import summarise
-from racesim.loading import check_schema, load_component
+from racesim.io import loading, yamlio
+from racesim.io.loading import check_schema, load_component
 from racesim.scenario import scenario_from_mapping
 from racesim.sim.options import load_driver_section, load_simulation, register_sections
 from racesim.track import Track
@@ -42,7 +42,7 @@ def _track(doc, file="random.yaml"):
 
 
 def _driver(doc, file="random.yaml"):
-    from racesim import registry
+    from racesim.core import registry
 
     section = load_driver_section(doc, file, "driver")
     section.pop("_file")

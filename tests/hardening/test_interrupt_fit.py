@@ -8,8 +8,8 @@ import signal
 
 import pytest
 
-from racesim import yamlio
 from racesim.fitting import generator
+from racesim.io import yamlio
 from racesim.track import load_track
 from tests.hardening.strategies import TRACK
 from tests.hardening.test_interrupts import Run

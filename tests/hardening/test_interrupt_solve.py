@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from racesim import csvio, yamlio
+from racesim.io import csvio, yamlio
 from tests.hardening.test_interrupts import Run
 
 ROOT = Path(__file__).resolve().parents[2]

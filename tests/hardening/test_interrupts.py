@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from racesim import csvio, outdir
+from racesim.io import csvio, outdir
 from tests.hardening.strategies import SCENARIO
 
 EXE = str(Path(sys.executable).parent / "racesim")
@@ -138,7 +138,7 @@ def test_qss_guard_raises_at_the_next_python_call(signum):
 def test_a_caught_interrupt_is_raised_once_more_unless_acknowledged():
     """In set-up mode the guard raises from its handler and once more at the next Python call (CasADi may
     swallow the first); code that catches it on purpose and returns what it has calls ``acknowledge()``."""
-    from racesim.sim.interrupts import SignalGuard, acknowledge
+    from racesim.core.interrupts import SignalGuard, acknowledge
 
     def work():
         return 1
@@ -164,7 +164,7 @@ def test_a_signal_while_held_is_only_recorded_and_told():
     """``held()``: a signal while a compiler is being started is recorded, not raised (a KeyboardInterrupt
     inside ``subprocess.Popen`` after the fork lost the compiler's pid, and it ran on); the caller then
     raises it itself, once the process is known."""
-    from racesim.sim.interrupts import SignalGuard, held
+    from racesim.core.interrupts import SignalGuard, held
 
     with SignalGuard() as guard:
         with held() as signalled:

@@ -16,11 +16,11 @@ from pathlib import Path
 import pytest
 import yaml
 
-from racesim import csvio, telemetry, yamlio
 from racesim.aero.fit import read_wind_tunnel
 from racesim.car import load_car
 from racesim.cli import main
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.io import csvio, telemetry, yamlio
 from racesim.scenario import load_scenario
 from racesim.sim.options import load_simulation
 from racesim.track import Track, load_track

@@ -12,9 +12,9 @@ import sys
 import pytest
 import yaml
 
-from racesim import registry
 from racesim.cli import main
-from racesim.errors import ConfigError
+from racesim.core import registry
+from racesim.core.errors import ConfigError
 from racesim.track import Track
 from tests.hardening.strategies import CAR, TRACK
 
@@ -35,7 +35,7 @@ def _with_flat_model(doc, model):
     [
         ("racesim.drivers.path_following:PathFollowing", "not a subclass of Surface"),
         ("racesim.surfaces.base:Surface.__init__", "malformed path"),
-        ("racesim.smooth:smooth_abs", "not a subclass of Surface"),
+        ("racesim.core.smooth:smooth_abs", "not a subclass of Surface"),
         ("racesim.surfaces.base:Surface", "abstract class"),
         ("racesim.surfaces.road:RibbonParams", "not a subclass of Surface"),
         ("no_such_pkg_xyz.mod:Road", "cannot import module"),

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from racesim import outdir
 from racesim.cli import main
+from racesim.io import outdir
 from tests.hardening.strategies import CAR, SCENARIO, WIND_TUNNEL
 
 COMMANDS = {
@@ -77,7 +77,7 @@ def test_fit_aero_out_file_is_replaced_whole_or_not_at_all(tmp_path, capsys):
     assert main(["fit-aero", str(small), "--out", str(target)]) == 0
     text = target.read_text()
     assert "old: content" not in text and text.rstrip().endswith(text.rstrip().splitlines()[-1])
-    from racesim.loading import load_component
+    from racesim.io.loading import load_component
 
     aero = load_component("aero", str(target), file=str(CAR), key="aero")
     assert type(aero).__name__ == "PolynomialAero"

@@ -9,8 +9,8 @@ import json
 
 import pytest
 
-from racesim import outdir
 from racesim.cli import main
+from racesim.io import outdir
 from racesim.sweep.store import Store
 from tests.hardening.strategies import CAR, ROOT, SCENARIO
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-from racesim import outdir
 from racesim.cli import main
+from racesim.io import outdir
 from tests.hardening.strategies import CAR, SCENARIO
 
 

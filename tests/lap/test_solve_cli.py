@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from racesim import yamlio
+from racesim.io import yamlio
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 from racesim.lap.solve import SolverOptions, make_backend, solver_options
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -16,8 +16,8 @@ from scipy.integrate import solve_ivp
 from racesim.car import load_car
 from racesim.model import CarOnTrack
 from racesim.model.energy import power_balance
+from racesim.model.stepper import StageSolver, track_data
 from racesim.qss.envelope import SteadyStates
-from racesim.sim.stepper import StageSolver, track_data
 from racesim.surfaces.camber import VariableCamber
 from racesim.surfaces.ribbon import FlatRibbon
 from racesim.surfaces.road import CamberParams, RibbonParams

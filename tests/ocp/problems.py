@@ -14,8 +14,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from racesim.core.variables import Variable, VariableSet
 from racesim.ocp.problem import LapProblem
-from racesim.variables import Variable, VariableSet
 
 
 def analytic_lq(L: float, a: float, r: float) -> dict[str, float]:

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from racesim import registry
+from racesim.core import registry
 from racesim.ocp.backend import OCPBackend
 from racesim.ocp.casadi_lgr import CasadiLGR
 from racesim.ocp.guess import InitialGuess

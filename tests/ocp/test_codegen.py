@@ -10,8 +10,8 @@ import sys
 import casadi as ca
 import pytest
 
-from racesim.codegen import compile_functions
-from racesim.errors import SolveError
+from racesim.core.codegen import compile_functions
+from racesim.core.errors import SolveError
 from racesim.sim.compile import compiled
 
 
@@ -59,7 +59,7 @@ def test_a_damaged_cached_library_is_built_again_not_loaded(tmp_path, monkeypatc
         record.unlink()
     # in a child process: loading the damaged file, were it loaded, may kill the process
     code = (
-        "import casadi as ca\nfrom racesim.codegen import compile_functions\n"
+        "import casadi as ca\nfrom racesim.core.codegen import compile_functions\n"
         "x = ca.SX.sym('x')\nf = ca.Function('racesim_test_square', [x], [x * x])\n"
         "(g,) = compile_functions([f], kind='ocp', prefix='lgr', flags=('-O1',))\nprint(float(g(3.0)))\n"
     )
@@ -73,7 +73,7 @@ def test_loading_a_fast_math_library_keeps_subnormal_numbers(tmp_path):
     """A library compiled with ``-ffast-math`` (the simulator's default flags) must not switch the whole process
     to flush-to-zero: it is linked without the flags (in a child process, as the mode cannot be undone)."""
     code = (
-        "import casadi as ca, numpy as np\nfrom racesim.codegen import compile_functions\n"
+        "import casadi as ca, numpy as np\nfrom racesim.core.codegen import compile_functions\n"
         "x = ca.SX.sym('x')\nf = ca.Function('racesim_test_square', [x], [x * x])\n"
         "(g,) = compile_functions([f], kind='jit', prefix='fm', flags=('-O3', '-ffast-math'))\n"
         "assert float(g(3.0)) == 9.0\nprint(float(np.float64(5e-324) * 1.0) > 0.0)\n"

@@ -1,4 +1,4 @@
-"""Round trip of racesim.recording through rerun's own reader (rerun.chunk.RrdReader)."""
+"""Round trip of racesim.io.recording through rerun's own reader (rerun.chunk.RrdReader)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ import pytest
 from recording_synth import banked_ring, ring_lap
 from rerun.chunk import RrdReader
 
-from racesim import recording
-from racesim.errors import ConfigError
-from racesim.recording import CORNERS, DISTANCE_UNITS_PER_M, Recording, body_rotation, rotation_to_quaternion
-from racesim.telemetry import delta_trace, lap_from_arrays
+from racesim.core.errors import ConfigError
+from racesim.io import recording
+from racesim.io.recording import CORNERS, DISTANCE_UNITS_PER_M, Recording, body_rotation, rotation_to_quaternion
+from racesim.io.telemetry import delta_trace, lap_from_arrays
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:

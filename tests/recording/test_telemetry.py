@@ -1,4 +1,4 @@
-"""Telemetry CSV import and lap-time delta (racesim.telemetry)."""
+"""Telemetry CSV import and lap-time delta (racesim.io.telemetry)."""
 
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from racesim import telemetry
-from racesim.errors import ConfigError
-from racesim.telemetry import delta_trace, lap_from_arrays, load_lap_csv, parse_lap_csv
+from racesim.core.errors import ConfigError
+from racesim.io import telemetry
+from racesim.io.telemetry import delta_trace, lap_from_arrays, load_lap_csv, parse_lap_csv
 
 V0, ACC, LENGTH = 20.0, 1.5, 1600.0  # m/s, m/s^2, m: constant-acceleration reference
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from racesim.cli import main
 from racesim.commands import view
-from racesim.recording import Recording
+from racesim.io.recording import Recording
 
 
 def small_rrd(tmp_path: Path) -> Path:

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from racesim.cli import main
+from racesim.io.telemetry import load_lap_csv
 from racesim.lap.solve import SolverOptions, solve_scenario
 from racesim.report.discover import find_results, load_folder
 from racesim.report.overlay import comparisons
 from racesim.report.pages import image_size
 from racesim.report.synthetic import write_synthetic_lap
 from racesim.scenario import load_scenario
-from racesim.telemetry import load_lap_csv
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = Path(__file__).parent / "data"
@@ -114,7 +114,7 @@ def test_shipped_synthetic_csv_is_labelled_and_overlays(work):
 
 
 def test_simulate_rrd_holds_solution_simulation_and_telemetry(work):
-    from racesim.recording import summarize
+    from racesim.io.recording import summarize
 
     summ = summarize(work["rrd"])
     rows = len(load_folder(work["results"] / "sim").table["s"])

@@ -47,9 +47,9 @@ def _solve(folder: Path) -> Path:
 
 
 def write_reference(solution: Path) -> Path:
-    from racesim.csvio import format_csv, read_csv
     from racesim.drivers.replay import COLUMNS, OPTIONAL
-    from racesim.yamlio import atomic_write_text
+    from racesim.io.atomic import atomic_write_text
+    from racesim.io.csvio import format_csv, read_csv
 
     summary = json.loads((solution.parent / "summary.json").read_text(encoding="utf-8"))
     table = read_csv(solution, required=COLUMNS)

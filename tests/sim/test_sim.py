@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from racesim import registry
 from racesim.car import load_car
+from racesim.core import registry
 from racesim.drivers.base import Driver
 from racesim.drivers.open_loop import OpenLoop
 from racesim.drivers.path_following import PathFollowing, PathFollowingParams

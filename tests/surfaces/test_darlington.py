@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from conftest import DARLINGTON
 
-from racesim import yamlio
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
 from racesim.surfaces.darlington import boundary_ranges, camber_variation
 from racesim.surfaces.mesh import track_mesh
 from racesim.surfaces.road import heading_turns

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from racesim import yamlio
+from racesim.io import yamlio
 from racesim.sweep import point_id
 from racesim.sweep.store import read_results
 

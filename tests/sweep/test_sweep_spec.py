@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from racesim import yamlio
 from racesim.cli import main
-from racesim.errors import ConfigError
-from racesim.outdir import finish_outputs
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
+from racesim.io.outdir import finish_outputs
 from racesim.sweep import load_sweep, parse_set, parse_values, point_id, points
 from racesim.sweep import spec as sweep_spec
 from racesim.sweep.config import SWEEP_KEYS

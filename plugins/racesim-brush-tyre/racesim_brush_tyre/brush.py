@@ -18,7 +18,7 @@ from typing import Any
 import attrs
 import casadi as ca
 
-from racesim.params import quantity
+from racesim.core.params import quantity
 from racesim.tyres.base import Tyre, TyreForces
 
 

@@ -23,8 +23,8 @@ import re
 import warnings
 from typing import Any
 
-from racesim.errors import ConfigError
-from racesim.params import close_matches
+from racesim.core.errors import ConfigError
+from racesim.core.params import close_matches
 
 GROUPS: dict[str, str] = {
     "surfaces": "racesim.surfaces",

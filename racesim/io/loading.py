@@ -6,9 +6,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from racesim import registry, yamlio
-from racesim.component import Component
-from racesim.errors import ConfigError
+from racesim.core import registry
+from racesim.core.component import Component
+from racesim.core.errors import ConfigError
+from racesim.io import yamlio
 
 SCHEMA_VERSION = 1
 
@@ -35,7 +36,7 @@ def check_schema(data: Any, file: str | None, kind: str) -> dict[str, Any]:
 
 def check_keys(data: Mapping[str, Any], allowed: dict[str, bool], file: str | None, prefix: str = "") -> None:
     """Reject unknown keys (with close matches) and missing required ones (``allowed[key]`` is True)."""
-    from racesim.params import close_matches
+    from racesim.core.params import close_matches
 
     for k in data:
         if k not in allowed:

@@ -1,4 +1,4 @@
-"""Safe YAML reading and atomic writing.
+"""Safe YAML reading and writing (files are written atomically: :mod:`racesim.io.atomic`).
 
 Only PyYAML's safe loader is used (no Python tags, nothing executes). Two limits guard
 against hostile documents: files larger than :data:`MAX_BYTES` are refused before parsing,
@@ -10,17 +10,15 @@ cannot exhaust memory. Both give a ConfigError naming the file.
 from __future__ import annotations
 
 import math
-import os
-import stat
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from racesim.errors import ConfigError
-from racesim.textfile import read_text_limited, size_text
+from racesim.core.errors import ConfigError
+from racesim.io.atomic import atomic_write_text
+from racesim.io.textfile import read_text_limited, size_text
 
 #: Largest YAML file accepted, bytes: 30 times the largest real track file (a fitted 7 km Spa, 0.12 MB).
 #: Parsing time and memory grow with the size: at 20 MiB a 4 MB file took 27 s and 744 MB with
@@ -165,56 +163,6 @@ def plain(value: Any) -> Any:
 
 def dumps(data: Any) -> str:
     return yaml.safe_dump(plain(data), sort_keys=False, default_flow_style=None, width=100)
-
-
-def usual_permissions(path: str | Path) -> None:
-    """Give a file made by ``tempfile.mkstemp`` (mode 0600) the mode a plain ``open`` would (umask)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-
-
-def atomic_write(path: str | Path, write: Callable[[str], None], *, suffix: str = ".tmp") -> Path:
-    """Create ``path`` atomically: ``write(tmp)`` fills a temporary file beside it, which is then
-    renamed over ``path`` (never half a file; the temporary is removed on any failure).
-    ``suffix`` ends the temporary's name, for writers that choose the format from it.
-
-    A ``path`` that is a symbolic link is written through: its target is replaced and the link stays. A
-    file that exists keeps its permission bits; a new one gets the umask's."""
-    given = p = Path(path)
-    if p.is_symlink():
-        p = p.resolve()
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=p.parent)
-    os.close(fd)
-    try:
-        os.chmod(tmp, stat.S_IMODE(p.stat().st_mode))
-    except FileNotFoundError:
-        usual_permissions(tmp)
-    try:
-        write(tmp)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return given
-
-
-def atomic_write_text(path: str | Path, text: str) -> Path:
-    """Write ``text`` to ``path`` via a temporary file and a rename (never half a file)."""
-
-    def write(tmp: str) -> None:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-
-    return atomic_write(path, write)
-
-
-def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` via a temporary file and a rename (never half a file)."""
-    return atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
 
 
 def dump(path: str | Path, data: Any, header: str = "") -> Path:

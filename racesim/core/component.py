@@ -1,6 +1,6 @@
 """The root of every plug-in component.
 
-A component is a parameter object (a frozen attrs class, see :mod:`racesim.params`) plus
+A component is a parameter object (a frozen attrs class, see :mod:`racesim.core.params`) plus
 equations written as methods. Equations use only ``casadi`` functions so that they accept
 floats, ``SX`` or ``MX`` alike: never numpy ufuncs or a Python ``if`` on a symbol.
 
@@ -16,8 +16,8 @@ from typing import Any, ClassVar
 
 import attrs
 
-from racesim import params as _params
-from racesim.variables import Variable
+from racesim.core import params as _params
+from racesim.core.variables import Variable
 
 
 class Component:
@@ -86,3 +86,15 @@ class Component:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.params!r})"
+
+
+@attrs.frozen
+class PathConstraint:
+    """A path constraint a component adds to the lap problem: ``lower <= expr <= upper``; ``nominal``
+    scales it to order one in the NLP (used by powertrains, aero maps and plug-ins alike)."""
+
+    name: str
+    expr: Any
+    lower: float
+    upper: float
+    nominal: float = 1.0

@@ -4,7 +4,7 @@ A component's parameters are plain data. Each field is declared with :func:`quan
 (a float with units, bounds and a description) or :func:`vector` (a fixed-length tuple of
 floats), so the loader can check values, convert ``_deg`` keys and generate the YAML
 reference from the metadata. :func:`from_mapping` builds a parameter object from a YAML
-mapping and raises :class:`~racesim.errors.ConfigError` naming the file and key path.
+mapping and raises :class:`~racesim.core.errors.ConfigError` naming the file and key path.
 
 Symbolic use: :func:`flatten` lays a parameter object out as a flat list of floats, and
 :func:`symbolic_view` gives an object with the same attribute names whose values are
@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 
 import attrs
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 
 T = TypeVar("T")
 

@@ -16,7 +16,7 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 
 MARKER = ".racesim-output"
 #: first line of the marker; the file names written by the run follow the ``FILES`` line

@@ -9,7 +9,7 @@ Format:
 - then at least one data row, each with exactly as many fields as the header and every field a
   finite number (no ``nan``, ``inf`` or empty field).
 
-The first problem found is reported as a :class:`~racesim.errors.ConfigError` naming the file,
+The first problem found is reported as a :class:`~racesim.core.errors.ConfigError` naming the file,
 the line, the column number and name, and the offending text. Files larger than
 :data:`MAX_BYTES` (20 MiB) or with more than :data:`MAX_ROWS` data rows are refused.
 """
@@ -25,8 +25,8 @@ from pathlib import Path
 import attrs
 import numpy as np
 
-from racesim.errors import ConfigError
-from racesim.textfile import read_text_limited, size_text
+from racesim.core.errors import ConfigError
+from racesim.io.textfile import read_text_limited, size_text
 
 #: Largest CSV file accepted, bytes.
 MAX_BYTES = 20 * 1024 * 1024

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from racesim.yamlio import atomic_write
+from racesim.io.atomic import atomic_write
 
 
 def pyplot() -> Any:

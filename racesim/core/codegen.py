@@ -4,7 +4,7 @@ One cache for the package, ``$RACESIM_CACHE_DIR/<kind>`` (default ``~/.cache/rac
 ``ocp`` holds the lap problem's interval functions, ``jit`` the simulator's step. The key is the
 SHA-256 of the generated C source plus the compiler command, so a changed model, degree or flag
 gives a new library and an unchanged one is loaded in milliseconds. Libraries are compiled to a
-temporary name and renamed (``yamlio.atomic_write``), so concurrent builders never load half a library;
+temporary name and renamed (``atomic.atomic_write``), so concurrent builders never load half a library;
 the SHA-256 of each library's content is recorded beside it (``.so.sha256``) and checked before it is
 loaded, so a library truncated or overwritten since (a full disk, a copy gone wrong) is built again
 instead of crashing the process (a truncated ``.so`` killed the solve with SIGBUS).
@@ -21,8 +21,8 @@ from pathlib import Path
 
 import casadi as ca
 
-from racesim.errors import SolveError
-from racesim.yamlio import atomic_write, atomic_write_text
+from racesim.core.errors import SolveError
+from racesim.io.atomic import atomic_write, atomic_write_text
 
 #: how a library is linked, part of its cache key: compiled with the flags, linked without them. Linked with
 #: ``-ffast-math`` (the simulator's default flags), GCC adds ``crtfastmath.o``, whose constructor sets the
@@ -96,7 +96,7 @@ def run_compiler(command: list[str]) -> tuple[int, str]:
     in an exception (Ctrl-C, SIGTERM): killing only the ``gcc`` driver left ``cc1`` running on, still
     burning a core and writing into the cache after racesim had exited.
     """
-    from racesim.sim import interrupts
+    from racesim.core import interrupts
 
     with interrupts.held() as signalled:  # a signal during the fork waits until the process is known
         proc = subprocess.Popen(

@@ -15,7 +15,7 @@ Comma-separated, UTF-8, one header row (required), then one row per sample. Line
 =============  =====  =========================================================
 
 Unknown columns are refused (the error lists the known ones). Every value must be a finite
-number: the first bad one gives a :class:`~racesim.errors.ConfigError` naming the file, its line
+number: the first bad one gives a :class:`~racesim.core.errors.ConfigError` naming the file, its line
 (``row``, 1-based line number in the file) and column. Limits: :data:`MAX_BYTES` per file and
 :data:`MAX_ROWS` samples.
 
@@ -55,9 +55,9 @@ from typing import Any
 import attrs
 import numpy as np
 
-from racesim.csvio import number
-from racesim.errors import ConfigError
-from racesim.textfile import read_text_limited, size_text
+from racesim.core.errors import ConfigError
+from racesim.io.csvio import number
+from racesim.io.textfile import read_text_limited, size_text
 
 #: Largest CSV file accepted, bytes.
 MAX_BYTES = 64 * 1024 * 1024

@@ -41,7 +41,7 @@ import attrs
 import casadi as ca
 
 from racesim.chassis import CORNERS
-from racesim.params import quantity
+from racesim.core.params import quantity
 
 PEDALS = ("steer", "throttle", "brake")
 SLIPS = ("steer", *(f"kappa_{c}" for c in CORNERS))

@@ -69,8 +69,8 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from racesim.errors import ConfigError
-from racesim.yamlio import usual_permissions
+from racesim.core.errors import ConfigError
+from racesim.io.atomic import usual_permissions
 
 #: Integer steps of the ``distance`` sequence timeline per metre (millimetres).
 DISTANCE_UNITS_PER_M = 1000
@@ -474,9 +474,9 @@ class Recording:
     def log_telemetry(self, run: str, lap: Any, delta: Any = None, *, colour: Any = None) -> None:
         """Log a measured lap as an overlay run: its speed (and lateral, throttle, brake) and the delta.
 
-        ``lap``: a :class:`racesim.telemetry.MeasuredLap` (``distance``, ``time``, ``speed`` and
+        ``lap``: a :class:`racesim.io.telemetry.MeasuredLap` (``distance``, ``time``, ``speed`` and
         optional ``lateral``, ``throttle``, ``brake`` arrays). ``delta``: a
-        :class:`racesim.telemetry.DeltaTrace` (``s``, ``t``, ``delta``), logged as ``series/delta`` (s).
+        :class:`racesim.io.telemetry.DeltaTrace` (``s``, ``t``, ``delta``), logged as ``series/delta`` (s).
         """
         series = {"speed": lap.speed}
         for name in ("lateral", "throttle", "brake"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import stat
 from pathlib import Path
 
-from racesim.errors import ConfigError
+from racesim.core.errors import ConfigError
 
 
 def size_text(n: int) -> str:
