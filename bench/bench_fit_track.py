@@ -87,7 +87,7 @@ def main() -> int:
         print(f"  {k:28s} {v:.4g}{flag}")
     if args.lap:
         from racesim.fitting.lapcheck import compare_laps
-        from racesim.lap.solve import SolverOptions
+        from racesim.lap.options import SolverOptions
         from racesim.scenario import load_scenario
 
         t0 = time.perf_counter()

@@ -145,7 +145,7 @@ def main() -> None:
     args = ap.parse_args()
     sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")
     t0 = time.perf_counter()
-    model = CarOnTrack(sc.car(), sc.track().surface("curved", direction=sc.direction))
+    model = sc.model("curved")
     print(f"model build {time.perf_counter() - t0:.2f} s; {len(model.residual_names)} residual rows")
     bench_functions(model, args.reps)
     if not args.no_qss:

@@ -11,7 +11,6 @@ import time
 from pathlib import Path
 
 from racesim.drivers.path_following import PathFollowing, PathFollowingParams
-from racesim.model import CarOnTrack
 from racesim.scenario import load_scenario
 from racesim.sim.options import SimulationOptions
 from racesim.sim.simulator import Simulator
@@ -26,7 +25,7 @@ def main() -> None:
     ap.add_argument("--newton", type=int, default=2, help="Newton iterations per stage (default 2)")
     args = ap.parse_args()
     sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")
-    model = CarOnTrack(sc.car(), sc.track().surface(sc.surface, direction=sc.direction))
+    model = sc.model()
     opts = SimulationOptions(
         start_speed=args.speed, jit=not args.no_jit, laps=1, max_time=200.0, newton_iterations=args.newton
     )

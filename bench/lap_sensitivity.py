@@ -36,7 +36,8 @@ def _plain(value: object) -> object:
 
 def main(argv: list[str] | None = None) -> int:
     from racesim.io import yamlio
-    from racesim.lap.solve import SolverOptions, solve_scenario
+    from racesim.lap.options import SolverOptions
+    from racesim.lap.solve import solve_scenario
     from racesim.scenario import load_scenario
     from racesim.surfaces import darlington
 

@@ -34,7 +34,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     import attrs
 
-    from racesim.lap.solve import SolverOptions, guess_from_qss, make_backend, slides
+    from racesim.lap.guess import guess_from_qss
+    from racesim.lap.options import SolverOptions
+    from racesim.lap.solve import make_backend, slides
     from racesim.model import CarOnTrack
     from racesim.scenario import load_scenario
 

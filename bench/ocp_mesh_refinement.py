@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> int:
-    from racesim.lap.solve import SolverOptions, make_backend, solve_scenario
+    from racesim.lap.options import SolverOptions
+    from racesim.lap.solve import make_backend, solve_scenario
     from racesim.scenario import load_scenario
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

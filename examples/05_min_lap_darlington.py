@@ -25,10 +25,14 @@ import _common
 import attrs
 
 from racesim.lap import figures
-from racesim.lap.solve import SolverOptions, solve_scenario
+from racesim.lap.options import SolverOptions
+from racesim.lap.solve import solve_scenario
 from racesim.scenario import load_scenario
+from racesim.track import load_track, reference_laps
 
-PAPER = {"flat": 30.48, "curved": 30.63, "measured": 30.60}
+#: the paper's Table 1, from the track file's ``reference:`` (s)
+_LAPS = reference_laps(load_track(_common.TRACK))
+PAPER = {"flat": _LAPS["optimal_flat"], "curved": _LAPS["optimal_curved"], "measured": _LAPS["measured"]}
 
 
 def options(small: bool, scenario) -> SolverOptions:

@@ -30,7 +30,6 @@ import numpy as np
 
 from racesim.drivers.replay import Replay
 from racesim.io.csvio import read_csv
-from racesim.model import CarOnTrack
 from racesim.scenario import load_scenario
 from racesim.sim.options import SimulationOptions
 from racesim.sim.output import write_run
@@ -48,7 +47,8 @@ def reference(small: bool, out) -> tuple:
     if refined and not small:
         print(f"reference: {folder / 'solution.csv'} (from example 5, refined)")
     else:
-        from racesim.lap.solve import SolverOptions, solve_scenario
+        from racesim.lap.options import SolverOptions
+        from racesim.lap.solve import solve_scenario
 
         folder = out / "reference"
         folder.mkdir(parents=True, exist_ok=True)
@@ -69,7 +69,7 @@ def main() -> int:
     out = _common.out_dir("06_replay_in_simulator")
     csv, t_opt = reference(small, out)
     sc = load_scenario(_common.SCENARIO)
-    model = CarOnTrack(sc.car(), sc.track().surface("curved", direction=sc.direction))
+    model = sc.model("curved")
     tab = read_csv(csv)
     x0 = np.array([float(tab.column(k)[0]) for k in model.sim_states.names])
     opts = SimulationOptions(

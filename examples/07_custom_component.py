@@ -142,18 +142,14 @@ def main() -> int:
     for p in tyre_rig.plot(tyre, out, name="tanh_fr"):
         print(f"wrote {p}")
 
-    from racesim.model import CarOnTrack
     from racesim.scenario import load_scenario
     from racesim.sim.options import SimulationOptions
     from racesim.sim.simulator import Simulator
 
     sc = load_scenario(sc_path)
-    section = dict(sc.section("driver"))
-    section.pop("_file", None)
-    cls = registry.resolve("drivers", section["model"], file=str(sc_path), key="driver.model")
-    driver = cls.from_mapping(section, file=str(sc_path), key="driver")
+    driver = sc.driver()  # the scenario's driver: section, registry key or package.module:Class
     print(f"scenario driver: {type(driver).__name__}, caution {driver.params.caution}, speed {driver.params.speed} m/s")
-    model = CarOnTrack(sc.car(), sc.track().surface(sc.surface))
+    model = sc.model()
     opts = SimulationOptions(laps=1, max_time=3.0 if small else 80.0, jit=False, progress_interval=0.0,
                              start_speed=driver.params.caution * driver.params.speed)  # fmt: skip
     res = Simulator(model, driver, opts).run()

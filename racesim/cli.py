@@ -2,7 +2,7 @@
 
 Every subcommand lives in its own module under :mod:`racesim.commands`. Errors the project
 raises on purpose (:class:`~racesim.core.errors.RacesimError`) print one line on stderr and exit
-with code 2 (bad input) or 3 (a solve that did not converge, still saved); nothing else is
+with code 2 (bad input) or 3 (a solve that did not converge, still saved): :mod:`racesim.core.exit_codes`; nothing else is
 caught, so a real bug still shows its traceback.
 """
 
@@ -15,12 +15,9 @@ import sys
 from collections.abc import Sequence
 
 from racesim import __version__
+from racesim.core import exit_codes
 from racesim.core.errors import ConfigError, RacesimError, SolveError
 from racesim.io.outdir import finish_outputs
-
-EXIT_BAD_INPUT = 2
-EXIT_NOT_CONVERGED = 3
-EXIT_INTERRUPTED = 130
 
 
 def _commands() -> list:
@@ -37,7 +34,7 @@ def _commands() -> list:
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # exit 2 with one line, as argparse does, but say how to get help
         self.print_usage(sys.stderr)
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+        self.exit(exit_codes.BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -58,21 +55,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()
-        return EXIT_BAD_INPUT
+        return exit_codes.BAD_INPUT
     try:
         return int(args._run(args) or 0)
     except ConfigError as exc:
         print(f"racesim: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return exit_codes.BAD_INPUT
     except SolveError as exc:
         print(f"racesim: solve failed: {exc}", file=sys.stderr)
-        return EXIT_NOT_CONVERGED
+        return exit_codes.NOT_CONVERGED
     except RacesimError as exc:
         print(f"racesim: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return exit_codes.BAD_INPUT
     except KeyboardInterrupt:
         print("racesim: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return exit_codes.INTERRUPTED
     finally:
         finish_outputs()
 

@@ -45,7 +45,7 @@ def finite(lo: float, hi: float, *, unit: str = "", above: bool = False) -> Call
     return parse
 
 
-#: the mesh and degree ranges of :class:`racesim.lap.solve.SolverOptions`
+#: the mesh and degree ranges of :class:`racesim.lap.options.SolverOptions`
 INTERVALS = whole(4, 20000)
 DEGREE = whole(1, 12)
 ITERATIONS = whole(1, 1_000_000)

@@ -34,6 +34,8 @@ SECTIONS: dict[str, Callable[[Any, str | None, str], Any]] = {}
 
 DIRECTIONS = ("forward", "reverse")
 SURFACES = ("flat", "curved")
+#: the driver of a simulation when the scenario has no ``driver:`` section
+DEFAULT_DRIVER = "path_following"
 
 
 @attrs.frozen
@@ -56,6 +58,36 @@ class Scenario:
 
     def section(self, name: str, default: Any = None) -> Any:
         return self.sections.get(name, default)
+
+    def surface_model(self, kind: str | None = None) -> Any:
+        """The track's road surface of variant ``kind`` (``flat`` | ``curved``; default: the scenario's
+        ``surface``), run in the scenario's direction."""
+        return self.track().surface(kind or self.surface, direction=self.direction)
+
+    def model(self, kind: str | None = None, *, car: Car | None = None, **options: Any) -> Any:
+        """The car on the track (:class:`racesim.model.CarOnTrack`) on surface variant ``kind``; ``car``
+        replaces the scenario's car (e.g. a set-up change), ``options`` go to the model (``regularisation``)."""
+        from racesim.model import CarOnTrack
+
+        return CarOnTrack(car or self.car(), self.surface_model(kind), **options)
+
+    def driver_model(self, name: str | None = None) -> str:
+        """The driver's registry key or module path: ``name``, else the ``driver:`` section's ``model``."""
+        return name or (self.section("driver") or {}).get("model", DEFAULT_DRIVER)
+
+    def driver(self, name: str | None = None, *, reference: str | Path | None = None) -> Any:
+        """The simulation's driver: the ``driver:`` section, or driver ``name`` with its defaults when given
+        (a command-line choice); ``reference`` (a solution or lap file) overrides the section's."""
+        from racesim.core import registry
+
+        section = dict(self.section("driver") or {"model": DEFAULT_DRIVER})
+        file = section.pop("_file", self.source)
+        if name:
+            section = {"model": name}
+        if reference:
+            section["reference"] = str(Path(reference).resolve())
+        cls = registry.resolve("drivers", self.driver_model(name), file=file, key="driver.model")
+        return cls.from_mapping(section, file=file, key="driver")
 
 
 def _choice(data: dict[str, Any], key: str, options: tuple[str, ...], default: str, file: str | None) -> str:
@@ -112,7 +144,7 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def _register_builtin_sections() -> None:
     """The option sections racesim itself defines (solver, qss, simulation, driver)."""
-    from racesim.lap.solve import solver_options
+    from racesim.lap.options import solver_options
     from racesim.qss.options import load_qss
 
     SECTIONS.setdefault("solver", solver_options)

@@ -248,7 +248,14 @@ REFERENCE_KEYS = {
     "outer_elevation_range_m": "elevation range of the outer (right) boundary, m",
     "inner_elevation_range_m": "elevation range of the inner (left) boundary, m",
     "camber_variation_deg": "camber variation across the width in the turns, deg",
+    "lap_measured_s": "a measured lap time (Darlington: the paper's Table 1), s",
+    "lap_industrial_s": "a lap time of an industrial multibody simulation, s",
+    "lap_optimal_flat_s": "a published optimal lap time on the laterally flat surface, s",
+    "lap_optimal_curved_s": "a published optimal lap time on the laterally curved surface, s",
 }
+#: the lap-time keys of ``reference:`` and the names results use for them
+REFERENCE_LAPS = {"lap_measured_s": "measured", "lap_industrial_s": "industrial",
+                  "lap_optimal_flat_s": "optimal_flat", "lap_optimal_curved_s": "optimal_curved"}  # fmt: skip
 
 
 def _reference(data: Any, file: Any) -> dict[str, float]:
@@ -268,6 +275,12 @@ def _reference(data: Any, file: Any) -> dict[str, float]:
                               found=value)  # fmt: skip
         out[key] = float(value)
     return out
+
+
+def reference_laps(track: Track) -> dict[str, float]:
+    """The published lap times of the track's ``reference:`` (s), by case: ``measured``, ``industrial``,
+    ``optimal_flat``, ``optimal_curved`` (those the file gives; none for most tracks)."""
+    return {name: track.reference[key] for key, name in REFERENCE_LAPS.items() if key in track.reference}
 
 
 def track_summary(track: Track) -> dict[str, Any]:

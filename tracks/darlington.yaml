@@ -748,7 +748,8 @@ variants:
       -0.0]
 landmarks: {Turn 1-2 mid: 506.4, Turn 2: 700.0, Turn 3 tightening: 1300.0, Turn 3-4 mid: 1603.6, Turn 4: 1700.0,
   front straight: 0.0, back straight: 1062.5}
-reference: {length_m: 2095.0, outer_elevation_range_m: 4.49, inner_elevation_range_m: 1.31, camber_variation_deg: 10.0}
+reference: {length_m: 2095.0, outer_elevation_range_m: 4.49, inner_elevation_range_m: 1.31, camber_variation_deg: 10.0,
+  lap_measured_s: 30.6, lap_industrial_s: 29.78, lap_optimal_flat_s: 30.48, lap_optimal_curved_s: 30.63}
 generator:
   module: racesim.surfaces.darlington
   spec:

@@ -64,7 +64,7 @@ def _record_track(scenario_path: str, out: Path) -> None:
     from racesim.surfaces.mesh import track_mesh
 
     sc = load_scenario(scenario_path)
-    surface = sc.track().surface(sc.surface, direction=sc.direction)
+    surface = sc.surface_model()
     mesh = track_mesh(surface)
     with Recording(out / "recording.rrd", recording_name=sc.name, world_z_down=False) as rec:
         rec.log_track(mesh, colour_by="camber")

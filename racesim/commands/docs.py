@@ -13,11 +13,10 @@ import warnings
 from pathlib import Path
 
 from racesim import docgen
+from racesim.core import exit_codes
 
 NAME = "docs"
 HELP = "regenerate docs/yaml_reference.md and docs/cli_reference.md from the code (or --check them)"
-
-EXIT_STALE = 1
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -45,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
                 f"racesim docs: out of date: {names}; run `racesim docs` (or `.venv/bin/racesim docs`) to regenerate",
                 file=sys.stderr,
             )
-            return EXIT_STALE
+            return exit_codes.STALE
         print(f"racesim docs: {', '.join(str(out / n) for n in rendered)} up to date")
         return 0
     from racesim.io.atomic import atomic_write_text

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from racesim.core import exit_codes
 from racesim.core.errors import ConfigError
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.run import fit_survey, output_paths
@@ -28,7 +29,6 @@ from racesim.fitting.survey import BANKING_SIGNS, FORMATS, detect_format, read_s
 from racesim.surfaces.road import winding_sense
 
 NAME = "fit-track"
-EXIT_INTERRUPTED = 130
 HELP = "fit a track (centre line, widths, camber) to survey data by a secondary OCP"
 
 
@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             guard.caught()
             print("racesim fit-track: interrupted before the fit started; nothing written", file=sys.stderr)
-            return EXIT_INTERRUPTED
+            return exit_codes.INTERRUPTED
 
 
 def _refuse_to_replace(out: Path, force: bool) -> None:
@@ -137,7 +137,7 @@ def _run(args: argparse.Namespace, guard) -> int:
         for w in rep["warnings"]:
             print(f"warning: {w}")
         print(f"racesim fit-track: interrupted; wrote {paths['report']} only (incomplete)", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return exit_codes.INTERRUPTED
     r = rep["residuals"]
     print(
         f"length {rep['length_m']:.3f} m, {rep['nodes']} nodes of {rep['step_m']:.3f} m "
@@ -155,5 +155,5 @@ def _run(args: argparse.Namespace, guard) -> int:
         print(f"wrote {Path(paths[k])}")
     if rep["incomplete"]:
         print("racesim fit-track: interrupted; the files hold the last iterate (incomplete)", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return exit_codes.INTERRUPTED
     return 0 if rep["ipopt"]["success"] else 3

@@ -15,12 +15,12 @@ from pathlib import Path
 from typing import Any
 
 from racesim.cliargs import finite
+from racesim.core import exit_codes
 from racesim.io.atomic import atomic_write_text
 from racesim.io.outdir import FORCE_HELP, prepare_output_dir
 
 NAME = "qss"
 HELP = "quasi-steady-state lap: envelope from the full model, speed profile on the centre line"
-EXIT_INTERRUPTED = 130
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -69,7 +69,6 @@ class _Interrupts:
 
 
 def run(args: argparse.Namespace) -> int:
-    from racesim.model import CarOnTrack
     from racesim.qss.options import QSSOptions
     from racesim.qss.profile import solve_qss
     from racesim.qss.report import write_profile
@@ -88,9 +87,7 @@ def run(args: argparse.Namespace) -> int:
     }
     with _Interrupts() as guard:
         try:
-            track = sc.track()
-            surface = track.surface(surface_kind, direction=sc.direction)
-            model = CarOnTrack(sc.car(), surface)
+            model = sc.model(surface_kind)
             print(f"QSS lap: {sc.name}, {surface_kind} surface, stations every {step:g} m", flush=True)
             res = solve_qss(model, step=step)
             guard.deferred = True
@@ -99,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
             guard.deferred = True
             atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
             print(f"racesim qss: interrupted; wrote {out}/summary.json (complete: false) only", file=sys.stderr)
-            return EXIT_INTERRUPTED
+            return exit_codes.INTERRUPTED
         summary.update(
             {
                 "complete": True,
@@ -119,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
         f"lap time {res.lap_time_s:.3f} s (speed {res.speed.min():.1f}-{res.speed.max():.1f} m/s), wall {res.wall_s:.1f} s"
     )
     if res.failed_s:
-        from racesim.lap.solve import describe_failed_stations
+        from racesim.lap.guess import describe_failed_stations
 
         print(describe_failed_stations(res))
     print(f"wrote {out}/summary.json, speed_profile.csv, speed_profile.png")

@@ -15,10 +15,10 @@ import argparse
 from pathlib import Path
 
 from racesim.cliargs import whole
+from racesim.core import exit_codes
 from racesim.io.outdir import FORCE_HELP
 
 NAME = "simulate"
-EXIT_INTERRUPTED = 130
 HELP = "forward time-domain simulation with a driver (path_following, replay, open_loop, or your own)"
 
 
@@ -69,16 +69,14 @@ def _interrupted_in_setup(state: dict) -> int:
         )
     else:
         print("racesim simulate: interrupted during set-up; nothing written", file=sys.stderr)
-    return EXIT_INTERRUPTED
+    return exit_codes.INTERRUPTED
 
 
 def _run(args: argparse.Namespace, guard, state: dict) -> int:
     import attrs
 
-    from racesim.core import registry
     from racesim.core.errors import ConfigError
     from racesim.io.outdir import prepare_output_dir
-    from racesim.model import CarOnTrack
     from racesim.scenario import load_scenario
     from racesim.sim.options import SimulationOptions, register_sections
     from racesim.sim.output import write_run
@@ -100,19 +98,12 @@ def _run(args: argparse.Namespace, guard, state: dict) -> int:
         if args.laps < 0:
             raise ConfigError("--laps must be >= 0", found=args.laps)
         opts = attrs.evolve(opts, laps=float(args.laps))
-    section = dict(sc.section("driver") or {"model": "path_following"})
-    file = section.pop("_file", sc.source)
-    name = args.driver or section.get("model", "path_following")
-    if args.driver:
-        section = {"model": name}
-    if args.reference:
-        section["reference"] = str(Path(args.reference).resolve())
-    cls = registry.resolve("drivers", name, file=file, key="driver.model")
-    driver = cls.from_mapping(section, file=file, key="driver")
+    name = sc.driver_model(args.driver)
+    driver = sc.driver(args.driver, reference=args.reference)
     out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario, args.reference, args.telemetry))
     state["out"] = out
     state["extra"] = {"driver": name, "scenario": str(sc.source), "step_s": opts.step}
-    model = CarOnTrack(sc.car(), sc.track().surface(sc.surface, direction=sc.direction))
+    model = sc.model()
     print(f"simulate: {sc.name}, driver {name}, step {opts.step * 1e3:g} ms, {opts.method}, laps {int(opts.laps)}")
     sim = Simulator(model, driver, opts)
 
@@ -136,4 +127,4 @@ def _run(args: argparse.Namespace, guard, state: dict) -> int:
 
         record_simulation(args.rrd, out, model.surface, reference=args.reference, telemetry=lap, name=sc.name)
         print(f"wrote {args.rrd}")
-    return 0 if res.complete and not guard.stopped() else EXIT_INTERRUPTED
+    return 0 if res.complete and not guard.stopped() else exit_codes.INTERRUPTED

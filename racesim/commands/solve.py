@@ -9,13 +9,12 @@ from pathlib import Path
 from typing import Any
 
 from racesim.cliargs import DEGREE, INTERVALS
+from racesim.core import exit_codes
 from racesim.io.atomic import atomic_write_text
 from racesim.io.outdir import FORCE_HELP, prepare_output_dir
 
 NAME = "solve"
 HELP = "minimum-lap-time optimal control (LGR collocation + IPOPT) on the scenario's track"
-EXIT_NOT_CONVERGED = 3
-EXIT_INTERRUPTED = 130
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -43,7 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def options_from(args: argparse.Namespace, scenario) -> object:
     import attrs
 
-    from racesim.lap.solve import SolverOptions
+    from racesim.lap.options import SolverOptions
 
     opts = scenario.section("solver") or SolverOptions()
     changes = {}
@@ -131,7 +130,7 @@ def _run(args: argparse.Namespace, guard: Any) -> int:
         )
         if res.summary["incomplete"]:
             print(f"{kind}: interrupted: last iterate written to {folder} (marked incomplete)", flush=True)
-            return EXIT_INTERRUPTED
+            return exit_codes.INTERRUPTED
         with _deferred(guard):
             figures.write_all({kind: res.table}, folder, res.model.surface)
         print(outcome_line(kind, res.summary), flush=True)
@@ -140,7 +139,9 @@ def _run(args: argparse.Namespace, guard: Any) -> int:
         runs = {k: r.table for k, r in results.items()}
         figures.write_all(runs, out, results["curved"].model.surface)
         compare = {k: r.summary["lap_time_s"] for k, r in results.items()}
-        compare["paper"] = {"measured": 30.60, "optimal_flat": 30.48, "optimal_curved": 30.63}
+        reference = next((r.summary.get("reference_lap_times_s") for r in results.values()), None)
+        if reference:  # the track file's published lap times (Darlington: the paper's Table 1)
+            compare["reference"] = reference
         atomic_write_text(out / "comparison.json", json.dumps(compare, indent=2) + "\n")
     if lap is not None:
         from racesim.report.build import solve_telemetry
@@ -153,4 +154,4 @@ def _run(args: argparse.Namespace, guard: Any) -> int:
         record_runs(args.rrd, first.model.surface, {k: r.table for k, r in results.items()}, name=sc.name)
         print(f"wrote {args.rrd}")
     print(f"wrote {out}")
-    return 0 if all(r.summary["converged"] for r in results.values()) else EXIT_NOT_CONVERGED
+    return 0 if all(r.summary["converged"] for r in results.values()) else exit_codes.NOT_CONVERGED

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from racesim.cliargs import DEGREE, INTERVALS, ITERATIONS, whole
+from racesim.core import exit_codes
 from racesim.sweep.config import MAX_WORKERS
 
 NAME = "sweep"
@@ -16,7 +17,6 @@ DESCRIPTION = (
     "scenario, parameters, method, count, seed, ...) or a scenario (its sweep: section and/or --set). Results: "
     "OUT/results.parquet, best.csv, sensitivity.png; re-running into the same OUT solves only the missing points."
 )
-EXIT_INTERRUPTED = 130
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -107,5 +107,5 @@ def _run(args: argparse.Namespace) -> int:
             "(run the same command again to solve the rest)",
             file=sys.stderr,
         )
-        return EXIT_INTERRUPTED
+        return exit_codes.INTERRUPTED
     return 0

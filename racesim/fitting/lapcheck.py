@@ -22,7 +22,8 @@ from typing import Any
 
 import attrs
 
-from racesim.lap.solve import SolverOptions, solve_scenario
+from racesim.lap.options import SolverOptions
+from racesim.lap.solve import solve_scenario
 
 #: A warm-started lap replaces a track's best only when faster by more than this fraction (so the
 #: back-and-forth stops once the two tracks hand each other the same optimum).

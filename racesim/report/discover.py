@@ -159,7 +159,7 @@ def surface_of(run: RunData) -> Any:
             from racesim.scenario import load_scenario
 
             sc = load_scenario(_resolve(run.summary["scenario"], run.folder))
-            return sc.track().surface(sc.surface, direction=sc.direction)
+            return sc.surface_model()
     except (RacesimError, OSError, ValueError):
         return None
     return None

@@ -1,8 +1,10 @@
 """The report's index: ``index.png`` (lap-time table and page thumbnails), ``index.md`` and
 ``index.html`` (the same table and links to every page) and ``report.json`` (the key numbers).
 
-Lap times are set beside the paper's Table 1: measured 30.60 s, industrial simulation 29.78 s,
-optimal laterally flat 30.48 s, optimal laterally curved 30.63 s.
+Lap times are set beside the published ones of the track file's ``reference:``, which the solves
+carry in their summaries (``reference_lap_times_s``); for Darlington that is the paper's Table 1:
+measured 30.60 s, industrial simulation 29.78 s, optimal laterally flat 30.48 s, optimal laterally
+curved 30.63 s.
 """
 
 from __future__ import annotations
@@ -20,8 +22,12 @@ from racesim.io.plotting import pyplot, save_figure
 from racesim.report.discover import Results
 from racesim.report.pages import TOPICS
 
-#: The paper's Table 1, s.
-PAPER_TABLE_1 = {"measured": 30.60, "industrial": 29.78, "optimal_flat": 30.48, "optimal_curved": 30.63}
+
+def reference_laps(results: Results) -> dict[str, float]:
+    """The published lap times (s) the folder's solves carry from their track file (empty when none do)."""
+    return next(
+        (r.summary["reference_lap_times_s"] for r in results.solves if r.summary.get("reference_lap_times_s")), {}
+    )
 
 
 @attrs.frozen
@@ -35,7 +41,8 @@ class LapRow:
 
 
 def lap_rows(results: Results, telemetry: Any = None) -> list[LapRow]:
-    """The lap-time table: the paper's four cases (with the matching run of this report) and the other runs."""
+    """The lap-time table: the four published cases (with the matching run of this report) and the other runs."""
+    published = reference_laps(results)
     by_surface = {r.summary.get("surface"): r for r in results.solves}
     tel_note = "no telemetry given"
     if telemetry is not None:
@@ -43,18 +50,18 @@ def lap_rows(results: Results, telemetry: Any = None) -> list[LapRow]:
     rows = [
         LapRow(
             "Measured",
-            PAPER_TABLE_1["measured"],
+            published.get("measured"),
             None if telemetry is None else telemetry.lap_time,
             tel_note,
         ),
-        LapRow("Industrial simulation", PAPER_TABLE_1["industrial"], None, "not reproduced (proprietary tool)"),
+        LapRow("Industrial simulation", published.get("industrial"), None, "not reproduced (proprietary tool)"),
     ]
     for kind, case in (("flat", "Optimal - laterally flat"), ("curved", "Optimal - laterally curved")):
         run = by_surface.get(kind)
         rows.append(
             LapRow(
                 case,
-                PAPER_TABLE_1[f"optimal_{kind}"],
+                published.get(f"optimal_{kind}"),
                 None if run is None else run.lap_time,
                 "no solve in this folder" if run is None else _solve_note(run.summary),
             )
@@ -158,7 +165,7 @@ def write_index(
             {"label": r.label, "kind": r.kind, "folder": str(r.folder), "lap_time_s": r.lap_time} for r in results.runs
         ],
         "lap_times": [attrs.asdict(r) for r in rows],
-        "paper_table_1_s": PAPER_TABLE_1,
+        "reference_lap_times_s": reference_laps(results),
         "pages": rel,
         "notes": notes,
     }

@@ -299,6 +299,11 @@ def generate(spec: OvalSpec | None = None) -> tuple[dict[str, Any], dict[str, An
             "outer_elevation_range_m": sp.target_outer_range,
             "inner_elevation_range_m": sp.target_inner_range,
             "camber_variation_deg": sp.camber_variation_deg,
+            # the paper's Table 1 (s)
+            "lap_measured_s": 30.60,
+            "lap_industrial_s": 29.78,
+            "lap_optimal_flat_s": 30.48,
+            "lap_optimal_curved_s": 30.63,
         },
         "generator": {
             "module": "racesim.surfaces.darlington",

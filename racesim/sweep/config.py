@@ -148,7 +148,7 @@ def _options(data: Mapping[str, Any], file: str | None, allowed: list[str]) -> d
             raise ConfigError("bad value", file=file, key="surface", expected="flat or curved", found=data["surface"])
         out["surface"] = data["surface"]
     if "solver" in data:
-        from racesim.lap.solve import solver_options
+        from racesim.lap.options import solver_options
 
         try:
             solver_options(data["solver"], file, "solver")  # validates the keys and values

@@ -90,7 +90,7 @@ class Progress:
 
 def solver_settings(cfg: SweepConfig, scenario: Any, overrides: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
     """Solver options of the sweep as a plain dict (scenario section < sweep ``solver`` < CLI)."""
-    from racesim.lap.solve import SolverOptions, solver_options
+    from racesim.lap.options import SolverOptions, solver_options
 
     base = scenario.section("solver") or SolverOptions()
     merged = {**plain(attrs.asdict(base)), **cfg.solver, **{k: v for k, v in overrides.items() if v is not None}}

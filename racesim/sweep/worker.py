@@ -101,15 +101,15 @@ class _Entry:
     """A worker's built model: scenario, nominal car, backend, and the nominal warm start once known."""
 
     def __init__(self, spec: ModelSpec) -> None:
-        from racesim.lap.solve import SolverOptions, make_backend
-        from racesim.model import CarOnTrack
+        from racesim.lap.options import SolverOptions
+        from racesim.lap.solve import make_backend
         from racesim.scenario import load_scenario
 
         t0 = time.perf_counter()
         self.scenario = load_scenario(spec.scenario)
         self.car = self.scenario.car()
-        self.surface = self.scenario.track().surface(spec.surface, direction=self.scenario.direction)
-        self.model = CarOnTrack(self.car, self.surface)
+        self.model = self.scenario.model(spec.surface, car=self.car)
+        self.surface = self.model.surface
         self.opts = SolverOptions(**spec.solver)
         self.backend = make_backend(self.model, self.opts, None)
         self.backend.build()
@@ -168,7 +168,7 @@ def worker_name() -> str:
 
 def solve_nominal(spec: ModelSpec) -> NominalData:
     """Build the model and solve the nominal car from the quasi-steady lap (once per sweep)."""
-    from racesim.lap.solve import guess_from_qss
+    from racesim.lap.guess import guess_from_qss
 
     t0 = time.perf_counter()
     entry, _ = _entry(spec)

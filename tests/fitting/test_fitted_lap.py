@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from racesim.fitting.lapcheck import compare_laps
-from racesim.lap.solve import SolverOptions
+from racesim.lap.options import SolverOptions
 from racesim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -3,6 +3,8 @@ without solving; a sweep with a value out of its parameter's range is refused be
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from racesim.cli import main
@@ -89,9 +91,10 @@ def test_the_qss_command_takes_its_step_from_the_scenario(tmp_path):
 )
 def test_a_bad_track_reference_is_refused(tmp_path, capsys, reference, key, expected):
     text = (ROOT / "tracks" / "darlington.yaml").read_text()
-    line = next(ln for ln in text.splitlines() if ln.startswith("reference:"))
+    # the reference: mapping, with the lines a long flow mapping continues on
+    entry = re.search(r"^reference:.*(?:\n  .*)*", text, flags=re.M).group(0)
     track = tmp_path / "track.yaml"
-    track.write_text(text.replace(line, f"reference: {reference}"))
+    track.write_text(text.replace(entry, f"reference: {reference}"))
     assert main(["check", str(track)]) == 2
     err = capsys.readouterr().err
     assert f"key '{key}'" in err and expected in err and "paper nan" not in err

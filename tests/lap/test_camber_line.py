@@ -18,7 +18,8 @@ import attrs
 import numpy as np
 import pytest
 
-from racesim.lap.solve import SolverOptions, solve_scenario
+from racesim.lap.options import SolverOptions
+from racesim.lap.solve import solve_scenario
 from racesim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -126,7 +126,7 @@ def test_a_sliding_cold_solution_is_solved_again_from_a_finer_guess(retried):
 
 
 def _written(res, folder: Path) -> Path:
-    from racesim.lap.solve import write_table
+    from racesim.lap.output import write_table
 
     folder.mkdir()
     write_table(folder / "solution.csv", res.table, [])

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from racesim.core.errors import ConfigError
-from racesim.lap.solve import SolverOptions, make_backend, solver_options
+from racesim.lap.options import SolverOptions, solver_options
+from racesim.lap.solve import make_backend
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -45,11 +46,10 @@ def test_bad_solver_values_name_their_key(data, key):
 
 
 def test_refinement_and_jit_options_reach_the_backend():
-    from racesim.model import CarOnTrack
     from racesim.scenario import load_scenario
 
     sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")
-    model = CarOnTrack(sc.car(), sc.track().surface("flat"))
+    model = sc.model("flat")
     opts = solver_options({"intervals": 8, "refine": True, "refine_passes": 3, "mesh_tolerance": 1e-4, "jit": True},
                           "scenario.yaml", "solver")  # fmt: skip
     assert isinstance(opts, SolverOptions)

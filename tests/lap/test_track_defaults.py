@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from racesim.lap import track_defaults as td
-from racesim.lap.solve import SolverOptions, solver_options
+from racesim.lap.options import SolverOptions, solver_options
 from tests.model.test_car_on_track import ring
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from racesim.lap.solve import rates_along
+from racesim.lap.guess import rates_along
 from racesim.qss.profile import PLAUSIBLE_TOL, _Envelope, _interpolate_failed
 from racesim.qss.racing_line import minimum_curvature_line
 from tests.model.test_car_on_track import ring

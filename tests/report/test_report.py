@@ -10,7 +10,8 @@ import pytest
 
 from racesim.cli import main
 from racesim.io.telemetry import load_lap_csv
-from racesim.lap.solve import SolverOptions, solve_scenario
+from racesim.lap.options import SolverOptions
+from racesim.lap.solve import solve_scenario
 from racesim.report.discover import find_results, load_folder
 from racesim.report.overlay import comparisons
 from racesim.report.pages import image_size

@@ -35,7 +35,8 @@ def source_hashes() -> dict[str, str]:
 
 
 def _solve(folder: Path) -> Path:
-    from racesim.lap.solve import SolverOptions, solve_scenario
+    from racesim.lap.options import SolverOptions
+    from racesim.lap.solve import solve_scenario
     from racesim.scenario import load_scenario
 
     sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")

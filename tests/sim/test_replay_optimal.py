@@ -19,7 +19,6 @@ import pytest
 
 from racesim.drivers.path_following import PathFollowing, PathFollowingParams
 from racesim.drivers.replay import Replay
-from racesim.model import CarOnTrack
 from racesim.scenario import load_scenario
 from racesim.sim.options import SimulationOptions
 from racesim.sim.output import write_run
@@ -36,7 +35,7 @@ def scenario():
 
 @pytest.fixture(scope="module")
 def model(scenario):
-    return CarOnTrack(scenario.car(), scenario.track().surface("curved", direction=scenario.direction))
+    return scenario.model("curved")
 
 
 def _opts(**kw) -> SimulationOptions:

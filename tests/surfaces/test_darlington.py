@@ -15,7 +15,7 @@ from racesim.io import yamlio
 from racesim.surfaces.darlington import boundary_ranges, camber_variation
 from racesim.surfaces.mesh import track_mesh
 from racesim.surfaces.road import heading_turns
-from racesim.track import Track, track_summary
+from racesim.track import Track, reference_laps, track_summary
 
 
 def test_closure_length_direction(darlington):
@@ -87,6 +87,8 @@ def raw():
         (lambda d: d.__setitem__("lenght", 3), "lenght"),
         (lambda d: d["centre_line"]["s"].__setitem__(7, 1.0), "centre_line.s[7]"),
         (lambda d: d["variants"]["curved"].__setitem__("model", "no_such_model"), "variants.curved.model"),
+        (lambda d: d["reference"].__setitem__("lap_optimal_curved_s", "fast"), "reference.lap_optimal_curved_s"),
+        (lambda d: d["reference"].__setitem__("lap_best_s", 30.0), "reference.lap_best_s"),
     ],
 )
 def test_loader_errors(raw, edit, key):
@@ -161,3 +163,16 @@ def test_mesh_export(darlington):
     for line in (mesh.left, mesh.right, mesh.centre):
         np.testing.assert_array_equal(line[0], line[-1])
     assert np.ptp(mesh.right[:, 2]) > np.ptp(mesh.left[:, 2])
+
+
+def test_published_lap_times_come_from_the_track_file(raw):
+    """The lap times results are set beside are the track file's ``reference:``: none, some or all four cases."""
+    data = copy.deepcopy(raw)
+    data["reference"] = {k: v for k, v in raw["reference"].items() if not k.startswith("lap_")}
+    assert reference_laps(Track(data, "plain.yaml")) == {}
+    data["reference"]["lap_optimal_flat_s"] = 41.5
+    assert reference_laps(Track(data, "one.yaml")) == {"optimal_flat": 41.5}
+    shipped = reference_laps(Track(copy.deepcopy(raw), "darlington.yaml"))
+    assert set(shipped) == {"measured", "industrial", "optimal_flat", "optimal_curved"}
+    # the paper's Table 1 orders them: industrial < optimal flat < measured < optimal curved
+    assert shipped["industrial"] < shipped["optimal_flat"] < shipped["measured"] < shipped["optimal_curved"]
