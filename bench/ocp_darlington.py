@@ -12,10 +12,12 @@ do: it prints the number of sliding spans instead). The solver options are the s
 
     .venv/bin/python bench/ocp_darlington.py                       # 250 500 1000 2000 intervals
     .venv/bin/python bench/ocp_darlington.py --intervals 500 --surface flat
-    .venv/bin/python bench/ocp_darlington.py --intervals 500 --jit    # compiled derivatives
+    .venv/bin/python bench/ocp_darlington.py --intervals 500 --jit off   # CasADi's virtual machine only
 
-With ``--jit`` the build column includes the one-off C compilation of the degree-3 interval
-derivatives (about a minute); it is cached by content hash, so later rows and runs load it.
+``--jit auto`` (the default) is what ``racesim solve`` does with the shipped scenario: the interval
+derivatives are compiled from 600 collocation points on when a C compiler is found (a row marked
+``(jit)``). The build column then includes the one-off C compilation (about a minute) the first
+time; it is cached by content hash, so later rows and runs load it: run twice for the cached figure.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
+def one(intervals: int, surface: str, warm: bool, jit: bool | None = None) -> dict:
     import attrs
 
     from racesim.lap.guess import guess_from_qss
@@ -59,6 +61,7 @@ def one(intervals: int, surface: str, warm: bool, jit: bool = False) -> dict:
     check_wall = time.perf_counter() - t1
     row = {
         "intervals": intervals,
+        "jit": bool(getattr(backend, "jit", False)),
         "nlp_variables": len(sol.w) if getattr(sol, "w", None) is not None else None,
         "build_s": build,
         "solve_s": solve_wall,
@@ -90,12 +93,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--intervals", type=int, nargs="+", default=[250, 500, 1000, 2000])
     ap.add_argument("--surface", choices=["flat", "curved"], default="curved")
     ap.add_argument(
-        "--jit", action="store_true", help="compile the interval derivatives (cached; see SolverOptions.jit)"
+        "--jit",
+        choices=("auto", "on", "off"),
+        default="auto",
+        help="compile the interval derivatives (cached; see SolverOptions.jit); auto (default): as `racesim solve` "
+        "decides (from 600 collocation points when a C compiler is found)",
     )
     ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    jit = {"auto": None, "on": True, "off": False}[args.jit]
     if args.one:
-        print(json.dumps(one(args.intervals[0], args.surface, warm=True, jit=args.jit)))
+        print(json.dumps(one(args.intervals[0], args.surface, warm=True, jit=jit)))
         return 0
     print(f"minimum-lap-time solve, synthetic Darlington, {args.surface} surface, LGR degree 3, jit={args.jit}")
     head = (
@@ -105,8 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     print(head)
     for n in args.intervals:
         proc = subprocess.run(
-            [sys.executable, __file__, "--one", "--surface", args.surface, "--intervals", str(n)]
-            + (["--jit"] if args.jit else []),
+            [sys.executable, __file__, "--one", "--surface", args.surface, "--intervals", str(n), "--jit", args.jit],
             capture_output=True,
             text=True,
         )
@@ -117,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{r['intervals']:>5} {r['nlp_variables'] or 0:>7} {r['build_s']:>8.2f} {r['solve_s']:>8.1f} "
             f"{r['iterations']:>6} {r['s_per_iter']:>7.3f} {r['lap_s']:>7.3f} {r.get('warm_solve_s', 0):>7.1f} "
-            f"{r.get('warm_iterations', 0):>7} {r['peak_MiB']:>9.0f} {r['status']}"
+            f"{r.get('warm_iterations', 0):>7} {r['peak_MiB']:>9.0f} {r['status']}{' (jit)' if r['jit'] else ''}"
         )
         passes = ", ".join(f"{n_} intervals {it} it {t:.1f} s" for n_, it, t in r["passes"])
         cold = r["qss_s"] + r["build_s"] + r["solve_s"] + r["slide_check_s"]

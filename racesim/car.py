@@ -60,19 +60,74 @@ class Car:
         out["powertrain"] = self.powertrain.to_mapping()
         return out
 
+    def _parameter_owners(self) -> list[tuple[str, Any]]:
+        """(path prefix, parameter object) in the order of the parameter vector: chassis, tyres fr, fl,
+        rr, rl, aero, suspension, powertrain."""
+        owners: list[tuple[str, Any]] = [("chassis", self.chassis)]
+        owners += [(f"tyres.{c}", self.tyres[c].params) for c in CORNERS]
+        owners += [(name, getattr(self, name).params) for name in _COMPONENTS if getattr(self, name) is not None]
+        return owners
+
+    def parameters(self) -> _params.ParameterLayout:
+        """The car's parameter vector by name (dotted paths such as ``suspension.k_rl``, units, values): the
+        layout every model of this car (:class:`racesim.model.CarOnTrack`), a sweep point and a warm start share."""
+        entries: list[_params.ParameterEntry] = []
+        for prefix, obj in self._parameter_owners():
+            offset = entries[-1].offset + entries[-1].size if entries else 0
+            entries += _params.parameter_entries(obj, prefix, offset)
+        return _params.ParameterLayout(tuple(entries))
+
+    def symbolic(self, vector_sym: Any) -> Car:
+        """The same car whose chassis and component parameters are entries of the CasADi column
+        ``vector_sym`` (or of a numeric vector), laid out as :meth:`parameters`; every view keeps its class (derived properties,
+        methods). Raises ValueError when the column's length is not the layout's."""
+        size = self.parameters().size
+        given = vector_sym.numel() if hasattr(vector_sym, "numel") else len(vector_sym)
+        if given != size:
+            raise ValueError(f"the parameter column has {given} entries, the car's layout {size}")
+        chassis, offset = _params.symbolic_view(self.chassis, vector_sym, 0)
+        tyres = {}
+        for c in CORNERS:
+            tyres[c], offset = self.tyres[c].symbolic(vector_sym, offset)
+        others = {}
+        for name in _COMPONENTS:
+            if getattr(self, name) is not None:
+                others[name], offset = getattr(self, name).symbolic(vector_sym, offset)
+        return attrs.evolve(self, chassis=chassis, tyres=tyres, **others)
+
     def replace(self, path: str, value: Any) -> Car:
-        """A copy with one parameter changed, by dotted path (``suspension.k_rl``, ``tyres.fr.mu_x1``)."""
-        data = self.to_mapping()
-        node = data
-        parts = path.split(".")
-        for part in parts[:-1]:
-            if not isinstance(node, dict) or part not in node:
-                raise ConfigError("no such parameter path", key=path)
-            node = node[part]
-        if not isinstance(node, dict) or parts[-1] not in node:
-            raise ConfigError("no such parameter path", key=path)
-        node[parts[-1]] = value
-        return car_from_mapping(data, file=self.source)
+        """A copy with one parameter changed, by dotted path (``suspension.k_rl``, ``tyres.fr.mu_x1``),
+        checked as the loader checks a file's value (a ConfigError naming the car file and the path)."""
+        head, _, rest = path.partition(".")
+        if head == "chassis" and rest:
+            chassis = _params.replaced(self.chassis, rest, value, file=self.source, key=path)
+            _check_driver_mass(chassis, self.source)
+            return attrs.evolve(self, chassis=chassis)
+        if head == "tyres":
+            corner, _, name = rest.partition(".")
+            if corner in self.tyres and name:
+                tyre = self.tyres[corner].replaced(name, value, file=self.source, key=path)
+                return attrs.evolve(self, tyres={**self.tyres, corner: tyre})
+        elif head in _COMPONENTS and rest and getattr(self, head) is not None:
+            component = getattr(self, head).replaced(rest, value, file=self.source, key=path)
+            return attrs.evolve(self, **{head: component})
+        raise ConfigError("no such parameter path", file=self.source, key=path,
+                          expected="chassis.NAME, tyres.CORNER.NAME, aero.NAME, suspension.NAME or powertrain.NAME")  # fmt: skip
+
+
+#: the car's components after the chassis and tyres, in the order of the parameter vector
+_COMPONENTS = ("aero", "suspension", "powertrain")
+
+
+def _check_driver_mass(chassis: Chassis, file: str | None) -> None:
+    if chassis.driver_mass < 0:
+        raise ConfigError(
+            "the set-up corner masses add up to more than the vehicle mass",
+            file=file,
+            key="chassis.mass",
+            expected=f">= {chassis.setup_mass:.2f} kg",
+            found=chassis.mass,
+        )
 
 
 _CAR_KEYS = {
@@ -100,14 +155,7 @@ def car_from_mapping(data: Any, *, file: str | None = None) -> Car:
         chassis = _params.from_mapping(Chassis, yamlio.load(ref), file=str(ref), ignore=("schema_version",))
     else:
         chassis = _params.from_mapping(Chassis, chassis_entry, file=file, key="chassis")
-    if chassis.driver_mass < 0:
-        raise ConfigError(
-            "the set-up corner masses add up to more than the vehicle mass",
-            file=file,
-            key="chassis.mass",
-            expected=f">= {chassis.setup_mass:.2f} kg",
-            found=chassis.mass,
-        )
+    _check_driver_mass(chassis, file)
     tyres_entry = data["tyres"]
     if not isinstance(tyres_entry, dict):
         raise ConfigError(

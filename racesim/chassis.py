@@ -75,6 +75,25 @@ class Chassis:
         """``M`` minus the driver-less mass, kg (77.11 kg for Table A2)."""
         return self.mass - self.setup_mass
 
+    def setup_offsets(self) -> tuple[float, float]:
+        """Appendix 5 (A38), (A37): ``(c, d)``, the driver-less mass centre ahead of and to the right of the
+        reference point, m, from the set-up corner loads ``F_ij = M_ij g``. Symbolic when the fields are."""
+        g = self.g
+        F = [m * g for m in self.corner_masses]
+        m_setup = self.setup_mass
+        c = (self.a * (F[0] + F[1]) - self.b * (F[2] + F[3])) / (m_setup * g)  # (A38)
+        d = (self.w_f * (F[0] - F[1]) + self.w_r * (F[2] - F[3])) / (m_setup * g)  # (A37)
+        return c, d
+
+    def mass_centre(self) -> tuple[float, float]:
+        """The full car's mass centre ``(x_cg, y_cg)`` from the reference point, m: the driver-less mass at
+        :meth:`setup_offsets` and the driver's mass at ``(driver_x, driver_y)``."""
+        c, d = self.setup_offsets()
+        m_setup, m_driver = self.setup_mass, self.driver_mass
+        return (c * m_setup + self.driver_x * m_driver) / self.mass, (
+            d * m_setup + self.driver_y * m_driver
+        ) / self.mass
+
     def corner_positions(self) -> dict[str, tuple[float, float]]:
         """(x, y) of each wheel's contact point in body axes, m."""
         return {

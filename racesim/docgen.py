@@ -5,10 +5,11 @@ Both references are built from the code so they cannot drift from it:
 * ``docs/yaml_reference.md`` from the parameter classes' field metadata
   (:func:`racesim.core.params.reference_rows`): :class:`racesim.chassis.Chassis`, the ``Params`` class
   of every component registered under racesim's entry-point groups, the top-level keys of car
-  (``racesim.car._CAR_KEYS``), track (``racesim.track.TRACK_KEYS`` if defined, plus attrs
-  parameter classes in :mod:`racesim.track` and ``racesim.surfaces.*``), scenario
-  (``racesim.scenario._KEYS`` and the option classes of ``racesim.scenario.SECTIONS``) and sweep
-  (``racesim.sweep.SWEEP_KEYS``, once it exists) files;
+  (``racesim.car._CAR_KEYS``), track (``racesim.track.TRACK_KEYS``, plus the parameter classes in
+  :mod:`racesim.track` and ``racesim.surfaces.*``, and the fit options
+  :class:`racesim.fitting.ocp.FitOptions`), scenario (``racesim.scenario._KEYS`` and the
+  declared class of each section in ``racesim.scenario.SECTIONS``) and sweep
+  (:class:`racesim.sweep.config.SweepFile`) files;
 * ``docs/cli_reference.md`` from :func:`racesim.cli.build_parser` (help at a fixed width).
 
 Only classes whose module is ``racesim`` or under ``racesim.`` are documented, so the output is
@@ -27,7 +28,7 @@ import pkgutil
 import re
 import types
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -96,7 +97,7 @@ def _cell(value: Any) -> str:
 
 
 def _number(value: Any) -> str:
-    if isinstance(value, tuple):
+    if isinstance(value, (tuple, list)):
         return "[" + ", ".join(_number(v) for v in value) + "]"
     if isinstance(value, float):
         return repr(value)
@@ -151,45 +152,36 @@ def _optional_module(name: str) -> types.ModuleType | None:
 
 # --------------------------------------------------------------------------- parameter tables
 def parameter_table(cls: type) -> list[str]:
-    """Markdown table of a parameter class: key, type, units, default, range, description."""
-    fields = {f.name: f for f in attrs.fields(cls)}
+    """Markdown table of a declared class (parameters or an options section): key, type, units, default,
+    range or valid values, description (:func:`racesim.core.params.reference_rows`)."""
     rows = []
     for row in _params.reference_rows(cls):
         name = row["name"].split(" ")[0]
-        info = _params.field_info(fields[name]) if name in fields else None
-        if info is not None and info["length"] is not None:
-            kind = f"list of {info['length']}"
-        elif name in fields and fields[name].converter is _params._to_float_tuple:
-            kind = "list"
+        shown = f"`{name}`" + (" (or `" + name + "_deg`)" if row["angle"] else "")
+        value = row["default"]
+        if row["required"]:
+            default = "required"
+        elif value is None:
+            default = "none"
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            default = _number(value)
+        elif isinstance(value, list) and all(isinstance(v, (int, float)) for v in value) and value:
+            default = _number(value)
         else:
-            kind = "number"
-        shown = f"`{name}`" + (" (or `" + name + "_deg`)" if info is not None and info["angle"] else "")
-        default = "required" if row["default"] is None else _number(row["default"])
-        rows.append([shown, kind, row["units"] or "-", default, row["range"] or "any", row["description"]])
+            default = f"`{_yaml_text(value)}`"
+        rows.append([shown, row["type"], row["units"] or "-", default, row["range"] or "any", row["description"]])
     if not rows:
-        return option_table(cls)
+        return ["(no parameters)"]
     return _table(["key", "type", "units", "default", "range", "description"], rows)
 
 
-def option_table(cls: type) -> list[str]:
-    """Markdown table of an options section whose fields carry ``racesim.option`` metadata."""
-    rows = []
-    for f in attrs.fields(cls):
-        info = f.metadata.get("racesim.option")
-        if info is None:
-            continue
-        if isinstance(f.default, attrs.Factory):  # type: ignore[arg-type]
-            default, kind = "{}", "mapping"
-        elif f.default is None:  # derived when not given (e.g. from the track: racesim.lap.track_defaults)
-            default, kind = "`auto`", info.get("kind") or "auto"
-        else:
-            value = list(f.default) if isinstance(f.default, tuple) else f.default  # as written in YAML
-            default = _number(value) if isinstance(value, float) else f"`{value}`"
-            kind = {bool: "true/false", int: "integer", float: "number", str: "text", list: "list"}[type(value)]
-        rows.append([f"`{f.name}`", kind, default, info["valid"] or "any", info["description"]])
-    if not rows:
-        return ["(no parameters)"]
-    return _table(["key", "type", "default", "valid", "description"], rows)
+def _yaml_text(value: Any) -> str:
+    """A default as a YAML file writes it (``true``, ``[a, b]``, ``auto``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list):
+        return "[" + ", ".join(_yaml_text(v) for v in value) + "]"
+    return str(value)
 
 
 def key_table(keys: Mapping[str, Any], notes: Mapping[str, str] | None = None) -> list[str]:
@@ -299,14 +291,9 @@ def _surface_modules() -> list[types.ModuleType]:
 
 def _track_section(params_owner: dict[type, list[str]]) -> list[str]:
     lines = ["## Track files", ""]
-    track = _optional_module("racesim.track")
-    if track is not None and first_line(track):
-        lines += [first_line(track), ""]
-    keys = getattr(track, "TRACK_KEYS", None) if track is not None else None
-    if isinstance(keys, Mapping) and keys:
-        lines += ["Top-level keys:", "", *key_table(keys), ""]
-    else:
-        lines += ["Top-level keys: not yet documented by the code (`racesim.track.TRACK_KEYS` is not defined).", ""]
+    from racesim import track
+
+    lines += [first_line(track), "", "Top-level keys:", "", *key_table(track.TRACK_KEYS), ""]
     classes = _module_param_classes(_surface_modules())
     if classes:
         lines += ["Parameter classes of `racesim.track` and `racesim.surfaces`:", ""]
@@ -320,6 +307,11 @@ def _track_section(params_owner: dict[type, list[str]]) -> list[str]:
         if bases:
             lines += [f"Extends `{bases[0].__qualname__}` (its keys are repeated here).", ""]
         lines += [*parameter_table(cls), ""]
+    from racesim.fitting.ocp import FitOptions
+
+    lines += ["### Fit options", "", f"`{_qualname(FitOptions)}`: {first_line(FitOptions)}", ""]
+    lines += ["Given on the command line of `racesim fit-track` (`--w-centre`, `--max-iter`, ...), not in a file.", ""]
+    lines += [*parameter_table(FitOptions), ""]
     return lines
 
 
@@ -328,52 +320,31 @@ def _scenario_section() -> list[str]:
 
     lines = ["## Scenario files", "", first_line(scenario), ""]
     notes = {}
-    for key, attr in (("direction", "DIRECTIONS"), ("surface", "SURFACES")):
-        options = getattr(scenario, attr, None)
-        if options:
-            notes[key] = f"{_KEY_NOTES.get(key, '')}: " + " or ".join(f"`{o}`" for o in options)
-            field = attrs.fields_dict(scenario.Scenario).get(key) if attrs.has(scenario.Scenario) else None
-            if field is not None and isinstance(field.default, str):
-                notes[key] += f" (default `{field.default}`)"
-    register = getattr(scenario, "_register_builtin_sections", None)
-    if register is not None:  # the same sections whatever was imported before (deterministic output)
-        register()
-    sections: Mapping[str, Callable[..., Any]] = getattr(scenario, "SECTIONS", {})
-    keys = dict(getattr(scenario, "_KEYS", {}))
+    for key, options in (("direction", scenario.DIRECTIONS), ("surface", scenario.SURFACES)):
+        notes[key] = f"{_KEY_NOTES.get(key, '')}: " + " or ".join(f"`{o}`" for o in options)
+        notes[key] += f" (default `{attrs.fields_dict(scenario.Scenario)[key].default}`)"
+    keys = dict(scenario._KEYS)
     for key in keys:
         if key in notes or key in _KEY_NOTES:
             continue
-        if key in sections:
+        if key in scenario.SECTIONS:
             notes[key] = f"options section, see [{key}](#{_anchor('section ' + key)})"
-        elif key not in _KEY_KINDS:
-            notes[key] = "options section (not validated yet: kept as a plain mapping)"
     lines += ["Top-level keys:", "", *key_table(keys, notes), ""]
-    for name in sorted(sections):
-        loader = sections[name]
+    for name, cls in sorted(scenario.SECTIONS.items()):
         lines += [f"### Section {name}", ""]
-        opts = getattr(loader, "options_class", None)
-        doc = first_line(opts) if isinstance(opts, type) else first_line(loader)
+        doc = first_line(cls)
         if doc:
             lines += [doc, ""]
-        if isinstance(opts, type) and attrs.has(opts):
-            lines += [f"`{_qualname(opts)}`:", "", *parameter_table(opts), ""]
-        else:
-            lines += ["Its loader exposes no `options_class`; see its module for the keys.", ""]
+        lines += [f"`{_qualname(cls)}`:", "", *parameter_table(cls), ""]
     return lines
 
 
 def _sweep_section() -> list[str]:
-    lines = ["## Sweep files", ""]
-    sweep = _optional_module("racesim.sweep")
-    keys = getattr(sweep, "SWEEP_KEYS", None) if sweep is not None else None
-    if not isinstance(keys, Mapping):
-        return [*lines, "Not yet: sweep files arrive with `racesim.sweep` (`SWEEP_KEYS`).", ""]
-    if first_line(sweep):
-        lines += [first_line(sweep), ""]
-    lines += ["Top-level keys:", "", *key_table(keys), ""]
-    for cls in _module_param_classes([sweep]):
-        lines += [f"### {cls.__qualname__}", "", f"`{_qualname(cls)}`: {first_line(cls)}".rstrip(), ""]
-        lines += [*parameter_table(cls), ""]
+    from racesim.sweep import config
+
+    lines = ["## Sweep files", "", first_line(config), ""]
+    lines += [f"`{_qualname(config.SweepFile)}`: {first_line(config.SweepFile)}", ""]
+    lines += [*parameter_table(config.SweepFile), ""]
     return lines
 
 

@@ -12,8 +12,10 @@ Layout::
     simulation: {...}                     # time-stepper options (racesim.sim)
     driver: {model: path_following, ...}  # forward-simulation driver
 
-Sections other issues own are validated by the option classes registered in
-:data:`SECTIONS`; a section nobody has registered yet is kept as a plain mapping.
+Every option section is loaded into the declared class :data:`SECTIONS` names for it (fields with
+units, ranges and descriptions; :func:`racesim.core.params.from_mapping`), whatever modules were
+imported before; a null section means every default. The ``driver:`` section names a driver
+(``model``) whose own class validates the rest when the driver is built.
 """
 
 from __future__ import annotations
@@ -26,16 +28,60 @@ import attrs
 
 from racesim.car import Car, load_car
 from racesim.core.errors import ConfigError
+from racesim.core.fields import text
+from racesim.core.params import from_mapping
 from racesim.io import yamlio
 from racesim.io.loading import check_keys, check_schema, resolve_reference
-
-#: Optional sections: name -> loader(mapping, file, key) returning a validated object.
-SECTIONS: dict[str, Callable[[Any, str | None, str], Any]] = {}
+from racesim.lap.options import SolverOptions
+from racesim.qss.options import QSSOptions
+from racesim.sim.options import SimulationOptions
+from racesim.sweep.config import SweepSection
 
 DIRECTIONS = ("forward", "reverse")
 SURFACES = ("flat", "curved")
 #: the driver of a simulation when the scenario has no ``driver:`` section
 DEFAULT_DRIVER = "path_following"
+
+
+@attrs.frozen
+class DriverSection:
+    """The ``driver:`` section: ``model`` names the driver, the other keys are that driver's parameters.
+
+    Those are in the driver's table under Components (drivers), validated when the driver is built."""
+
+    model: str = text(
+        "the driver: a registry key of `racesim.drivers` or `module:Class`",
+        default=DEFAULT_DRIVER,
+        valid="a registry key or 'module:Class'",
+    )
+
+    @staticmethod
+    def load(data: Any, file: str | None, key: str) -> dict[str, Any]:
+        """The section as a mapping (``model`` checked; ``_file``: where it was written)."""
+        if not isinstance(data, dict):
+            raise ConfigError("wrong type", file=file, key=key, expected="a mapping with 'model'", found=data)
+        if "model" in data:
+            from_mapping(DriverSection, {"model": data["model"]}, file=file, key=key)
+        return {**data, "_file": file}
+
+
+#: The option sections of a scenario: name -> the declared class its mapping is loaded into.
+SECTIONS: dict[str, type] = {
+    "solver": SolverOptions,
+    "simulation": SimulationOptions,
+    "qss": QSSOptions,
+    "sweep": SweepSection,
+    "driver": DriverSection,
+}
+
+
+def load_section(name: str, data: Any, file: str | None) -> Any:
+    """Section ``name`` of a scenario, validated (null: every default)."""
+    cls = SECTIONS[name]
+    loader: Callable[[Any, str | None, str], Any] | None = getattr(cls, "load", None)
+    if loader is not None:
+        return loader({} if data is None else data, file, name)
+    return from_mapping(cls, {} if data is None else data, file=file, key=name)
 
 
 @attrs.frozen
@@ -113,7 +159,6 @@ _KEYS = {
 
 
 def scenario_from_mapping(data: Any, *, file: str | None = None) -> Scenario:
-    _register_builtin_sections()
     data = check_schema(data, file, "scenario")
     check_keys(data, _KEYS, file)
     for key in ("car", "track"):
@@ -122,11 +167,7 @@ def scenario_from_mapping(data: Any, *, file: str | None = None) -> Scenario:
     car_path = resolve_reference(data["car"], file, "car")
     track_path = resolve_reference(data["track"], file, "track")
     name = data.get("name", Path(file).stem if file else "scenario")
-    sections = {}
-    for key in ("solver", "simulation", "driver", "qss", "sweep"):
-        if key in data:
-            loader = SECTIONS.get(key)
-            sections[key] = loader(data[key], file, key) if loader else data[key]
+    sections = {key: load_section(key, data[key], file) for key in SECTIONS if key in data}
     return Scenario(
         name=str(name),
         car_path=car_path,
@@ -140,20 +181,6 @@ def scenario_from_mapping(data: Any, *, file: str | None = None) -> Scenario:
 
 def load_scenario(path: str | Path) -> Scenario:
     return scenario_from_mapping(yamlio.load(path), file=str(path))
-
-
-def _register_builtin_sections() -> None:
-    """The option sections racesim itself defines (solver, qss, simulation, driver)."""
-    from racesim.lap.options import solver_options
-    from racesim.qss.options import load_qss
-
-    SECTIONS.setdefault("solver", solver_options)
-    SECTIONS.setdefault("qss", load_qss)
-    try:
-        from racesim.sim.options import register_sections
-    except ImportError:  # pragma: no cover - the simulator is part of racesim
-        return
-    register_sections()
 
 
 def file_kind(data: Any) -> str:

@@ -45,18 +45,32 @@ from racesim.core.params import close_matches
 from racesim.io import yamlio
 from racesim.io.loading import check_keys, check_schema
 
-_TOP = {
-    "schema_version": True,
-    "name": False,
-    "description": False,
-    "length": True,
-    "centre_line": True,
-    "half_width_left": True,
-    "half_width_right": True,
-    "variants": True,
-    "landmarks": False,
-    "reference": False,
-    "generator": False,
+#: top-level keys of a track file: key -> {required, description}
+TRACK_KEYS: dict[str, dict[str, Any]] = {
+    "schema_version": {"required": True, "description": "file format version; must be `1`"},
+    "name": {"required": False, "description": "display name (default: the file name without extension)"},
+    "description": {"required": False, "description": "free text: where the data come from"},
+    "length": {"required": True, "description": "centre-line length L, m (the lap closes at s = L)"},
+    "centre_line": {
+        "required": True,
+        "description": "grid `s` (m, 0 <= s < L) with the Euler angles `theta`, `mu`, `phi` (rad) of eq. (3), or "
+        "the curvatures `Omega_x`, `Omega_y`, `Omega_z` (1/m) of eq. (4) with `theta0`, `mu0`, `phi0`; optional "
+        "`turns` (whole turns theta winds by: -1 anticlockwise, +1 clockwise) and `origin` (x_C(0), m)",
+    },
+    "half_width_left": {"required": True, "description": "left half-width w_l on the grid, m (boundary n = -w_l)"},
+    "half_width_right": {"required": True, "description": "right half-width w_r on the grid, m (boundary n = +w_r)"},
+    "variants": {
+        "required": True,
+        "description": "surface variants by name (`flat`, `curved`): a [surfaces](#surfaces) component each, "
+        "`model:` plus its parameters on the grid",
+    },
+    "landmarks": {"required": False, "description": "named places: name -> s, m (for summaries)"},
+    "reference": {
+        "required": False,
+        "description": "published figures printed beside the results: `lap_measured_s`, `lap_industrial_s`, "
+        "`lap_optimal_flat_s`, `lap_optimal_curved_s` (s; see racesim.track.REFERENCE_LAPS) and survey facts",
+    },
+    "generator": {"required": False, "description": "provenance of a generated or fitted file (free mapping)"},
 }
 _EULER = ("theta", "mu", "phi")
 _OMEGA = ("Omega_x", "Omega_y", "Omega_z")
@@ -89,7 +103,7 @@ class Track:
 
     def __init__(self, data: Mapping[str, Any], file: str) -> None:
         self.file = file
-        check_keys(data, _TOP, file)
+        check_keys(data, {k: v["required"] for k, v in TRACK_KEYS.items()}, file)
         self.name = str(data.get("name", Path(file).stem))
         self.length = _number(data["length"], file, "length", positive=True)
         cl = data["centre_line"]

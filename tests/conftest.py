@@ -94,6 +94,7 @@ SOLVE_MODULES = frozenset(
         "tests/report/test_report.py",
         "tests/sim/test_replay_optimal.py",
         "tests/sim/test_sim.py",
+        "tests/sim/test_sim_run.py",
         "tests/sweep/test_sweep_run.py",
     }
 )

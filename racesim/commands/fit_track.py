@@ -21,8 +21,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import attrs
+
 from racesim.core import exit_codes
 from racesim.core.errors import ConfigError
+from racesim.core.params import declared_info
 from racesim.fitting.ocp import FitOptions
 from racesim.fitting.run import fit_survey, output_paths
 from racesim.fitting.survey import BANKING_SIGNS, FORMATS, detect_format, read_survey
@@ -61,17 +64,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--surface", choices=("flat", "curved"), help="surface variant to fit (default curved with a cloud, else flat)"
     )
     parser.add_argument("--name", help="track name written in the file (default: the output file's stem)")
-    for key, text in (
-        ("w_centre", "weight of the centre stations, 1/m^2"),
-        ("w_edge", "weight of the boundary points, 1/m^2"),
-        ("w_cloud", "weight of the cloud points, 1/m^2"),
-        ("reg_euler", "penalty on theta'' and mu'' (integral of squares)"),
-        ("reg_bank", "penalty on phi''"),
-        ("reg_width", "penalty on the half-widths' second derivatives"),
-        ("reg_camber", "penalty on the camber heights' second derivatives"),
-        ("huber_delta", "pseudo-Huber scale of the cloud heights, m"),
-    ):
-        parser.add_argument(f"--{key.replace('_', '-')}", type=float, default=getattr(d, key), help=text)
+    for key in ("w_centre", "w_edge", "w_cloud", "reg_euler", "reg_bank", "reg_width", "reg_camber", "huber_delta"):
+        info = declared_info(attrs.fields_dict(FitOptions)[key])
+        parser.add_argument(
+            f"--{key.replace('_', '-')}", type=float, default=getattr(d, key),
+            help=f"{info['description']}, {info['units']}",
+        )  # fmt: skip
     parser.add_argument("--max-iter", type=int, default=d.max_iter, help="IPOPT iteration limit")
     parser.add_argument("--quiet", action="store_true", help="no IPOPT iteration lines")
 

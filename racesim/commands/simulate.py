@@ -12,6 +12,7 @@ signal while loading or compiling also exits 130 without a traceback (``summary.
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 from racesim.cliargs import whole
@@ -73,50 +74,40 @@ def _interrupted_in_setup(state: dict) -> int:
 
 
 def _run(args: argparse.Namespace, guard, state: dict) -> int:
-    import attrs
-
-    from racesim.core.errors import ConfigError
     from racesim.io.outdir import prepare_output_dir
     from racesim.scenario import load_scenario
-    from racesim.sim.options import SimulationOptions, register_sections
-    from racesim.sim.output import write_run
-    from racesim.sim.simulator import Simulator
+    from racesim.sim.run import simulate_scenario, simulation_options
 
-    register_sections()
     sc = load_scenario(args.scenario)
     lap = None
     if args.telemetry:
         from racesim.io.telemetry import load_lap_csv
 
         lap = load_lap_csv(args.telemetry)
-    opts = sc.section("simulation") or SimulationOptions()
-    if isinstance(opts, dict):  # loaded before the section loader was registered
-        from racesim.sim.options import load_simulation
-
-        opts = load_simulation(opts, sc.source)
-    if args.laps is not None:
-        if args.laps < 0:
-            raise ConfigError("--laps must be >= 0", found=args.laps)
-        opts = attrs.evolve(opts, laps=float(args.laps))
+    opts = simulation_options(sc, args.laps)
     name = sc.driver_model(args.driver)
     driver = sc.driver(args.driver, reference=args.reference)
     out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario, args.reference, args.telemetry))
     state["out"] = out
     state["extra"] = {"driver": name, "scenario": str(sc.source), "step_s": opts.step}
-    model = sc.model()
-    print(f"simulate: {sc.name}, driver {name}, step {opts.step * 1e3:g} ms, {opts.method}, laps {int(opts.laps)}")
-    sim = Simulator(model, driver, opts)
 
-    guard.set_mode("flag")  # from here a signal stops the run at the next chunk and keeps the rows so far
-    res = sim.run(
-        should_stop=guard.stopped,
+    @contextlib.contextmanager
+    def running():
+        guard.set_mode("flag")  # a signal stops the run at the next chunk and keeps the rows so far
+        try:
+            yield
+        finally:
+            guard.set_mode("defer")  # never cut the result files half-way
+
+    run = simulate_scenario(
+        sc, out, opts, driver=driver, say=lambda line: print(line, flush=True), should_stop=guard.stopped,
         progress=lambda t, s, laps: print(f"  t = {t:7.2f} s  s = {s:9.1f} m  laps {laps}", flush=True),
-    )
-    guard.set_mode("defer")  # never cut the result files half-way
-    summ = write_run(out, res, model.surface, **state["extra"])
+        running=running(), extra=state["extra"],
+    )  # fmt: skip
+    res = run.result
     for e in res.events:
         print(f"  event {e.kind} {e.detail} at t = {e.t:.3f} s, s = {e.s:.1f} m")
-    laps = ", ".join(f"{x:.3f}" for x in summ["lap_time_s"]) or "none"
+    laps = ", ".join(f"{x:.3f}" for x in run.summary["lap_time_s"]) or "none"
     print(
         f"laps {laps} s; stop: {res.stop_reason}; {res.sim_time:.2f} s simulated in {res.wall_s:.2f} s "
         f"({res.real_time_factor:.0f}x real time)"
@@ -125,6 +116,6 @@ def _run(args: argparse.Namespace, guard, state: dict) -> int:
     if args.rrd:
         from racesim.report.record import record_simulation
 
-        record_simulation(args.rrd, out, model.surface, reference=args.reference, telemetry=lap, name=sc.name)
+        record_simulation(args.rrd, out, run.model.surface, reference=args.reference, telemetry=lap, name=sc.name)
         print(f"wrote {args.rrd}")
     return 0 if res.complete and not guard.stopped() else exit_codes.INTERRUPTED

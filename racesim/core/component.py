@@ -67,11 +67,17 @@ class Component:
         """This component's numeric parameters as a flat list (see :func:`symbolic`)."""
         return _params.flatten(self.params)
 
+    def replaced(self, name: str, value: Any, *, file: str | None = None, key: str | None = None) -> Component:
+        """The same component with parameter ``name`` set to ``value``, checked as the loader checks a file's
+        value (a ConfigError at ``key``); built as a loaded component is, ``type(self)(params)``."""
+        return type(self)(_params.replaced(self.params, name, value, file=file, key=key))
+
     def symbolic(self, vector_sym: Any, offset: int = 0) -> tuple[Component, int]:
         """A copy whose ``params`` are CasADi symbols sliced from ``vector_sym``.
 
         Returns the copy and the next free offset. Equations evaluated on the copy become
-        functions of the parameter vector, so one compiled model serves every car.
+        functions of the parameter vector, so one compiled model serves every car; the copy's
+        ``params`` is of the component's own ``Params`` class (derived properties kept).
         """
         view, end = _params.symbolic_view(self.params, vector_sym, offset)
         twin = copy.copy(self)

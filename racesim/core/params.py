@@ -6,10 +6,12 @@ floats), so the loader can check values, convert ``_deg`` keys and generate the 
 reference from the metadata. :func:`from_mapping` builds a parameter object from a YAML
 mapping and raises :class:`~racesim.core.errors.ConfigError` naming the file and key path.
 
-Symbolic use: :func:`flatten` lays a parameter object out as a flat list of floats, and
-:func:`symbolic_view` gives an object with the same attribute names whose values are
-CasADi symbols taken from a vector. Equations written against ``params.name`` work with
-either, which is how car data become NLP parameters (one compiled model, any car).
+Symbolic use: :func:`flatten` lays a parameter object out as a flat list of floats
+(:func:`parameter_entries` names each place: a :class:`ParameterLayout`), and
+:func:`symbolic_view` gives a copy of the same class whose values are CasADi symbols taken
+from a vector, derived properties included. Equations written against ``params.name`` work
+with either, which is how car data become NLP parameters (one compiled model, any car).
+:func:`replaced` changes one field with the loader's checks.
 """
 
 from __future__ import annotations
@@ -17,17 +19,19 @@ from __future__ import annotations
 import difflib
 import math
 import re
-import types
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, TypeVar
 
 import attrs
+import numpy as np
 
 from racesim.core.errors import ConfigError
 
 T = TypeVar("T")
 
-_META = "racesim"
+#: attrs metadata key of every declared field (numbers here, the other kinds in racesim.core.fields)
+META_KEY = "racesim"
+_META = META_KEY
 
 
 def _to_float(value: Any) -> float:
@@ -52,14 +56,18 @@ def quantity(
     lower_open: bool = False,
     upper_open: bool = False,
     angle: bool = False,
+    auto: bool = False,
 ) -> Any:
     """A float parameter with units, a description and an allowed range.
 
     ``angle=True`` marks a value in radians that YAML may also give as ``NAME_deg``.
     ``lower_open``/``upper_open`` make a bound strict (``> lower`` rather than ``>=``).
+    ``auto=True``: the default is ``None``, written ``auto`` in a file (derived when the work starts).
     """
     meta = {
         _META: {
+            "kind": "number",
+            "auto": auto,
             "units": units,
             "description": description,
             "lower": lower,
@@ -71,7 +79,9 @@ def quantity(
         }
     }
     kwargs: dict[str, Any] = {"converter": _to_float, "metadata": meta}
-    if default is not None:
+    if auto:
+        kwargs.update(default=None, converter=attrs.converters.optional(_to_float))
+    elif default is not None:
         kwargs["default"] = float(default)
     return attrs.field(**kwargs)
 
@@ -86,6 +96,8 @@ def vector(
     """A tuple-of-floats parameter (a point, a coefficient list, a table column)."""
     meta = {
         _META: {
+            "kind": "vector",
+            "auto": False,
             "units": units,
             "description": description,
             "lower": None,
@@ -103,7 +115,14 @@ def vector(
 
 
 def field_info(field: attrs.Attribute) -> dict[str, Any] | None:
-    """The racesim metadata of an attrs field (units, description, bounds), if any."""
+    """The racesim metadata of a numeric field (units, description, bounds), if it is one: a
+    :func:`quantity` or a :func:`vector`, the fields a car's parameter vector is made of."""
+    info = field.metadata.get(_META)
+    return info if info is not None and info.get("kind", "number") in ("number", "vector") else None
+
+
+def declared_info(field: attrs.Attribute) -> dict[str, Any] | None:
+    """The racesim metadata of any declared field: numeric, or a kind of :mod:`racesim.core.fields`."""
     return field.metadata.get(_META)
 
 
@@ -127,7 +146,7 @@ def validate(obj: Any) -> None:
     """Check every field of a parameter object against its metadata (raises ValueError)."""
     for f in attrs.fields(type(obj)):
         info = field_info(f)
-        if info is not None:
+        if info is not None and not (info.get("auto") and getattr(obj, f.name) is None):
             try:
                 _check_value(f.name, info, getattr(obj, f.name))
             except ValueError as exc:
@@ -203,31 +222,75 @@ def from_mapping(
             expected="all of: " + ", ".join(missing),
         )
     for name, value in values.items():
-        f = fields[name]
-        if field_info(f) is None:
-            continue
-        try:
-            values[name] = f.converter(value) if f.converter else value
-        except (TypeError, ValueError, OverflowError) as exc:
-            expected = "a list of numbers" if "list" in str(exc) else "a number"
-            raise ConfigError("wrong type", file=file, key=_join(key, name), expected=expected, found=value) from None
-        try:
-            _check_value(name, field_info(f), values[name])
-        except ValueError as exc:
-            expected, _, found = str(exc).partition("|")
-            raise ConfigError(
-                "out of range" if "value" in expected else "bad value",
-                file=file,
-                key=_join(key, name),
-                expected=expected,
-                found=found,
-                has_found=True,
-            ) from None
+        values[name] = _field_value(fields[name], value, file, _join(key, name))
     try:
         return cls(**values)
     except (TypeError, ValueError) as exc:  # a check across fields (``__attrs_post_init__``)
         named = _field_named(str(exc), list(fields))
         raise ConfigError(str(exc), file=file, key=_join(key, named) if named else key or None) from None
+
+
+def _field_value(f: attrs.Attribute, value: Any, file: str | None, key: str) -> Any:
+    """The value field ``f`` holds for the file value ``value``, checked against its declaration
+    (a ConfigError at ``key`` when refused)."""
+    declared = declared_info(f)
+    if declared is not None and declared.get("auto") and value in ("auto", None):
+        return None  # derived when the work starts
+    if declared is not None and "parse" in declared:
+        return _parsed(declared["parse"], value, file, key)
+    info = field_info(f)
+    if info is None:
+        return value
+    try:
+        converted = f.converter(value) if f.converter else value
+    except (TypeError, ValueError, OverflowError) as exc:
+        expected = "a list of numbers" if "list" in str(exc) else "a number"
+        raise ConfigError("wrong type", file=file, key=key, expected=expected, found=value) from None
+    try:
+        _check_value(f.name, info, converted)
+    except ValueError as exc:
+        expected, _, found = str(exc).partition("|")
+        raise ConfigError(
+            "out of range" if "value" in expected else "bad value",
+            file=file,
+            key=key,
+            expected=expected,
+            found=found,
+            has_found=True,
+        ) from None
+    return converted
+
+
+def replaced(obj: T, name: str, value: Any, *, file: str | None = None, key: str | None = None) -> T:
+    """A copy of parameter object ``obj`` with field ``name`` set to ``value``, checked as
+    :func:`from_mapping` checks a file's value (a ConfigError at ``key``, default ``name``)."""
+    key = key or name
+    fields = attrs.fields_dict(type(obj))
+    if name not in fields:
+        raise ConfigError("no such parameter path" + close_matches(name, list(fields)), file=file, key=key)
+    new = _field_value(fields[name], value, file, key)
+    try:
+        return attrs.evolve(obj, **{name: new})
+    except (TypeError, ValueError) as exc:  # a check across fields (``__attrs_post_init__``)
+        raise ConfigError(str(exc), file=file, key=key) from None
+
+
+def _parsed(parse: Callable[[Any], Any], value: Any, file: str | None, key: str) -> Any:
+    """``parse(value)`` of a field of racesim.core.fields; its refusal as a ConfigError at ``key``."""
+    from racesim.core.fields import FieldError
+
+    try:
+        return parse(value)
+    except ConfigError as exc:  # a parser that loads a nested mapping names keys inside the value
+        raise exc.at(file, key) from None
+    except FieldError as exc:
+        path = ".".join((key, *exc.inner))
+        found = value
+        for part in exc.inner:
+            found = found.get(part) if isinstance(found, Mapping) else found
+        shown = exc.message != "unknown key"
+        raise ConfigError(exc.message, file=file, key=path, expected=exc.expected, found=found if shown else None,
+                          has_found=shown) from None  # fmt: skip
 
 
 def _field_named(message: str, names: Sequence[str]) -> str | None:
@@ -272,47 +335,149 @@ def flatten(obj: Any) -> list[float]:
     return flat
 
 
-def symbolic_view(obj: Any, vector_sym: Any, offset: int = 0) -> tuple[types.SimpleNamespace, int]:
-    """A namespace with ``obj``'s field names whose numeric values are slices of ``vector_sym``.
+def symbolic_view(obj: T, vector_sym: Any, offset: int = 0) -> tuple[T, int]:
+    """A copy of ``obj``, of its own class, whose numeric fields are entries of ``vector_sym`` from ``offset`` on.
 
-    Returns the namespace and the next free offset. Non-numeric fields keep their values.
+    Returns the copy and the next free offset. The copy keeps the class's methods and derived
+    properties (``chassis.setup_mass`` of symbols is a symbol); converters, validators and
+    ``__attrs_post_init__`` are not run on symbols. Non-numeric fields keep their values.
     """
-    ns: dict[str, Any] = {}
+    cls = type(obj)
+    twin = object.__new__(cls)
     i = offset
-    for f in attrs.fields(type(obj)):
-        value = getattr(obj, f.name)
-        if field_info(f) is None:
-            ns[f.name] = value
-        elif isinstance(value, tuple):
-            ns[f.name] = tuple(vector_sym[i + k] for k in range(len(value)))
-            i += len(value)
-        else:
-            ns[f.name] = vector_sym[i]
-            i += 1
-    return types.SimpleNamespace(**ns), i
-
-
-def reference_rows(cls: type) -> list[dict[str, Any]]:
-    """One row per field (name, units, default, range, description) for generated docs."""
-    rows = []
     for f in attrs.fields(cls):
+        value = getattr(obj, f.name)
+        if field_info(f) is not None:
+            if isinstance(value, tuple):
+                value = tuple(vector_sym[i + k] for k in range(len(value)))
+                i += len(value)
+            else:
+                value = vector_sym[i]
+                i += 1
+        object.__setattr__(twin, f.name, value)
+    return twin, i
+
+
+@attrs.frozen
+class ParameterEntry:
+    """One declared numeric field in a parameter vector: its dotted path, units, description, place and values."""
+
+    name: str
+    units: str
+    description: str
+    offset: int
+    values: tuple[float, ...]
+    #: a vector field (a tuple of numbers), even of one entry
+    vector: bool = False
+
+    @property
+    def size(self) -> int:
+        return len(self.values)
+
+    @property
+    def index(self) -> slice:
+        return slice(self.offset, self.offset + self.size)
+
+
+def parameter_entries(obj: Any, prefix: str, offset: int = 0) -> list[ParameterEntry]:
+    """The numeric fields of parameter object ``obj`` as entries named ``prefix.field``, laid out from
+    ``offset`` in field order (the order of :func:`flatten` and :func:`symbolic_view`)."""
+    out = []
+    for f in attrs.fields(type(obj)):
         info = field_info(f)
         if info is None:
             continue
-        default = None if f.default is attrs.NOTHING else f.default
-        lo, hi = info["lower"], info["upper"]
-        rng = ""
-        if lo is not None or hi is not None:
-            left = "(" if info["lower_open"] else "["
-            right = ")" if info["upper_open"] else "]"
-            rng = f"{left}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{right}"
+        value = getattr(obj, f.name)
+        values = tuple(float(v) for v in value) if isinstance(value, tuple) else (float(value),)
+        entry = ParameterEntry(_join(prefix, f.name), info["units"], info["description"], offset, values,
+                               vector=isinstance(value, tuple))  # fmt: skip
+        out.append(entry)
+        offset += len(values)
+    return out
+
+
+@attrs.frozen
+class ParameterLayout:
+    """A model's parameter vector by name: entries in order, each a dotted path (``suspension.k_rl``,
+    ``tyres.fr.mu_x1``, ``aero.cd_x`` for a 35-entry vector) with units and values."""
+
+    entries: tuple[ParameterEntry, ...]
+
+    @property
+    def size(self) -> int:
+        return self.entries[-1].offset + self.entries[-1].size if self.entries else 0
+
+    def __len__(self) -> int:
+        return self.size
+
+    @property
+    def values(self) -> np.ndarray:
+        """The parameter vector, shape (size,)."""
+        return np.array([v for e in self.entries for v in e.values], dtype=float)
+
+    @property
+    def names(self) -> list[str]:
+        """One name per vector entry: the path, with ``[k]`` for the entries of a vector field."""
+        return [f"{e.name}[{k}]" if e.vector else e.name for e in self.entries for k in range(e.size)]
+
+    def __contains__(self, name: object) -> bool:
+        return any(e.name == name for e in self.entries)
+
+    def entry(self, name: str) -> ParameterEntry:
+        for e in self.entries:
+            if e.name == name:
+                return e
+        raise KeyError(f"no parameter '{name}'" + close_matches(name, [e.name for e in self.entries]))
+
+    def index(self, name: str) -> slice:
+        """The slice of the vector that holds parameter ``name``."""
+        return self.entry(name).index
+
+
+def reference_rows(cls: type) -> list[dict[str, Any]]:
+    """One row per declared field (name, type, units, default, range, description) for generated docs.
+
+    ``default`` is the value as a file writes it (``auto`` for a derived one, ``{}`` for an empty
+    mapping, None when the key is required); ``range`` is the interval of a number or the valid values
+    of another kind.
+    """
+    rows = []
+    for f in attrs.fields(cls):
+        info = declared_info(f)
+        if info is None:
+            continue
+        kind = info.get("kind", "number")
+        if isinstance(f.default, attrs.Factory):  # type: ignore[arg-type]
+            default: Any = "{}"
+        elif f.default is attrs.NOTHING:
+            default = None
+        elif f.default is None and info.get("auto"):
+            default = "auto"
+        else:
+            default = list(f.default) if isinstance(f.default, tuple) else f.default
+        if "lower" in info:  # a quantity or a vector
+            lo, hi = info["lower"], info["upper"]
+            rng = ""
+            if lo is not None or hi is not None:
+                left = "(" if info["lower_open"] else "["
+                right = ")" if info["upper_open"] else "]"
+                rng = f"{left}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{right}"
+            if info.get("auto"):
+                rng = "`auto`, or " + (rng or "any")
+            if kind == "vector":
+                kind = f"list of {info['length']}" if info["length"] is not None else "list"
+        else:
+            rng = info["valid"]
         rows.append(
             {
-                "name": f.name + (" (or _deg)" if info["angle"] else ""),
+                "name": f.name + (" (or _deg)" if info.get("angle") else ""),
+                "type": kind,
                 "units": info["units"],
                 "default": default,
+                "required": f.default is attrs.NOTHING,
                 "range": rng,
                 "description": info["description"],
+                "angle": bool(info.get("angle")),
             }
         )
     return rows

@@ -64,6 +64,8 @@ import casadi as ca
 import numpy as np
 
 from racesim.core.errors import ConfigError, SolveError
+from racesim.core.fields import FieldError, choice, integer
+from racesim.core.params import declared_info, quantity, validate
 from racesim.fitting.projection import Guess, Hints, lateral, project, station_hints
 from racesim.fitting.survey import Survey
 
@@ -77,42 +79,60 @@ _B = slice(8, 11)
 
 @attrs.frozen(kw_only=True)
 class FitOptions:
-    """Weights and settings of the fit (defaults: MODEL_NOTES §6 practice, tuned on the synthetic Darlington)."""
+    """Weights and settings of the fit (defaults: MODEL_NOTES §6 practice, tuned on the synthetic Darlington).
 
-    #: grid step in s, m; None: chosen from the survey by :func:`racesim.fitting.run.default_step`
-    step: float | None = attrs.field(default=None, converter=attrs.converters.optional(float))
-    surface: str = attrs.field(default="curved", validator=attrs.validators.in_(("flat", "curved")))
-    w_centre: float = 1.0  # 1/m^2 per station
-    w_edge: float = 1.0
-    w_cloud: float = 1.0
-    # weight of the integrals of theta''^2 and mu''^2, m^3 / rad^2 (cost in m^2); 3e5 and 1e5 on the synthetic
-    # Darlington: 1e6 / 1e4 gave Omega_z 1.8 % and dOmega_x (= phi'', the road's twist rate, which with n
-    # tilts the path's vertical curvature) 43 % RMS error; these give 1.2 % and 14 %
-    reg_euler: float = 3e5
-    reg_bank: float = 1e5  # the same for phi''
-    reg_width: float = 1e5
-    reg_camber: float = 1e5
-    ridge_camber: float = 1e-4
-    huber_delta: float = 0.05  # m
-    outside_margin: float = 0.5  # cloud points beyond the boundaries by more are rejected, m
-    max_iter: int = 300
-    tol: float = 1e-7
-    print_level: int = 0
-    reproject: int = 0  # extra re-association passes after the first solve
-    huber_start: float = 10.0  # continuation: first solve with huber_start * huber_delta (1 = none)
-    hessian: str = attrs.field(default="exact", validator=attrs.validators.in_(("gauss-newton", "exact")))
+    Declared like every options class (:mod:`racesim.core.params`, :mod:`racesim.core.fields`): the
+    command line of ``racesim fit-track`` reads its defaults and help from here, and a value out of
+    range is a :class:`ConfigError` naming the option.
+    """
+
+    step: float | None = quantity(
+        "m", "grid step in s; auto: chosen from the survey by racesim.fitting.run.default_step",
+        lower=0.0, lower_open=True, auto=True,
+    )  # fmt: skip
+    surface: str = choice("surface variant to fit", ("flat", "curved"), default="curved")
+    w_centre: float = quantity("1/m^2", "weight of the centre stations", default=1.0, lower=0.0, lower_open=True)
+    w_edge: float = quantity("1/m^2", "weight of the boundary points", default=1.0, lower=0.0, lower_open=True)
+    w_cloud: float = quantity("1/m^2", "weight of the cloud points", default=1.0, lower=0.0, lower_open=True)
+    # 3e5 and 1e5 on the synthetic Darlington: 1e6 / 1e4 gave Omega_z 1.8 % and dOmega_x (= phi'', the
+    # road's twist rate, which with n tilts the path's vertical curvature) 43 % RMS error; these give 1.2 % and 14 %
+    reg_euler: float = quantity(
+        "m^3/rad^2", "penalty on the integrals of theta''^2 and mu''^2 (cost in m^2)", default=3e5, lower=0.0
+    )
+    reg_bank: float = quantity("m^3/rad^2", "penalty on the integral of phi''^2", default=1e5, lower=0.0)
+    reg_width: float = quantity("m^3", "penalty on the half-widths' second derivatives", default=1e5, lower=0.0)
+    reg_camber: float = quantity("m^3", "penalty on the camber heights' second derivatives", default=1e5, lower=0.0)
+    ridge_camber: float = quantity("1/m", "ridge on the camber heights b_j", default=1e-4, lower=0.0)
+    huber_delta: float = quantity(
+        "m", "pseudo-Huber scale of the cloud heights", default=0.05, lower=0.0, lower_open=True
+    )
+    outside_margin: float = quantity(
+        "m", "cloud points beyond the boundaries by more are rejected", default=0.5, lower=0.0
+    )
+    max_iter: int = integer("-", "IPOPT iteration limit", default=300, lower=1)
+    tol: float = quantity("-", "IPOPT tolerance", default=1e-7, lower=0.0, lower_open=True)
+    print_level: int = integer("-", "IPOPT print level (0: silent, 5: one line per iteration)", default=0,
+                               lower=0, upper=12)  # fmt: skip
+    reproject: int = integer("-", "extra re-association passes after the first solve", default=0, lower=0)
+    huber_start: float = quantity(
+        "-", "continuation: first solve with huber_start x huber_delta (1: none)", default=10.0, lower=1.0
+    )
+    hessian: str = choice("Hessian of the fit", ("exact", "gauss-newton"), default="exact")
 
     def __attrs_post_init__(self) -> None:
-        for k in ("step", "w_centre", "w_edge", "w_cloud", "huber_delta"):
-            v = getattr(self, k)
-            if k == "step" and v is None:
-                continue
-            if not (math.isfinite(v) and v > 0):
-                raise ConfigError("must be a positive number", key=k, found=v)
-        for k in ("reg_euler", "reg_bank", "reg_width", "reg_camber", "ridge_camber"):
-            v = getattr(self, k)
-            if not (math.isfinite(v) and v >= 0):
-                raise ConfigError("must be a non-negative number", key=k, found=v)
+        try:
+            validate(self)
+        except ValueError as exc:  # "name|expected|found"
+            key, expected, found = [*str(exc).split("|"), "", ""][:3]
+            raise ConfigError("out of range", key=key, expected=expected, found=found) from None
+        for f in attrs.fields(type(self)):
+            info = declared_info(f)
+            value = getattr(self, f.name)
+            if info is not None and "parse" in info and value is not None:
+                try:
+                    info["parse"](value)
+                except FieldError as exc:
+                    raise ConfigError(exc.message, key=f.name, expected=exc.expected, found=value) from None
 
 
 @attrs.frozen

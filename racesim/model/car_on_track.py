@@ -52,7 +52,6 @@ import numpy as np
 
 from racesim.car import Car
 from racesim.chassis import CORNERS
-from racesim.core import params as _params
 from racesim.core.variables import VariableSet
 from racesim.model import layout
 from racesim.ocp.problem import LapProblem
@@ -77,6 +76,8 @@ class CarOnTrack:
         self.sim_states = layout.sim_states()
         self.controls = layout.control_set()
         self.algebraics = layout.algebraic_set()
+        #: the named outputs with units (:func:`racesim.model.layout.outputs`); ``output_names`` their names
+        self.outputs = layout.output_set()
         self.regularisation = {
             "delta_acc": 1e-3,
             "kappa_rate": 1e-3,
@@ -85,30 +86,15 @@ class CarOnTrack:
         }
         self.local_names = list(surface.local_data_names)
         self.nq = len(self.local_names)
-        self.parameters = np.array(self._parameter_vector(), dtype=float)
+        #: the parameter vector by name (:meth:`racesim.car.Car.parameters`); ``parameters`` its values
+        self.parameter_layout = car.parameters()
+        self.parameters = self.parameter_layout.values
         self._build()
 
     # ------------------------------------------------------------------ parameters
-    def _components(self) -> list[Any]:
-        car = self.car
-        return [car.tyres[c] for c in CORNERS] + [car.aero, car.suspension, car.powertrain]
-
-    def _parameter_vector(self) -> list[float]:
-        flat = _params.flatten(self.car.chassis)
-        for comp in self._components():
-            flat.extend(comp.parameter_vector())
-        return flat
-
     def _symbolic_components(self, p: Any) -> tuple[Any, dict[str, Any], Any, Any, Any]:
-        chassis, offset = _params.symbolic_view(self.car.chassis, p, 0)
-        tyres = {}
-        for c in CORNERS:
-            tyres[c], offset = self.car.tyres[c].symbolic(p, offset)
-        aero, offset = self.car.aero.symbolic(p, offset)
-        suspension, offset = self.car.suspension.symbolic(p, offset)
-        powertrain, offset = self.car.powertrain.symbolic(p, offset)
-        assert offset == len(self.parameters)
-        return chassis, tyres, aero, suspension, powertrain
+        car = self.car.symbolic(p)
+        return car.chassis, car.tyres, car.aero, car.suspension, car.powertrain
 
     # ------------------------------------------------------------------ equations
     def equations(
@@ -144,18 +130,7 @@ class CarOnTrack:
         wy_dot = rate(wy)
 
         # --- mass centre offset (driver), arms relative to the full-car mass centre
-        m_setup = chassis.corner_mass_fr + chassis.corner_mass_fl + chassis.corner_mass_rr + chassis.corner_mass_rl
-        F_corner = [
-            chassis.corner_mass_fr * g,
-            chassis.corner_mass_fl * g,
-            chassis.corner_mass_rr * g,
-            chassis.corner_mass_rl * g,
-        ]
-        c_setup = (a * (F_corner[0] + F_corner[1]) - b * (F_corner[2] + F_corner[3])) / (m_setup * g)  # (A38)
-        d_setup = (w_f * (F_corner[0] - F_corner[1]) + w_r * (F_corner[2] - F_corner[3])) / (m_setup * g)  # (A37)
-        m_driver = M - m_setup
-        x_cg = (c_setup * m_setup + chassis.driver_x * m_driver) / M
-        y_cg = (d_setup * m_setup + chassis.driver_y * m_driver) / M
+        x_cg, y_cg = chassis.mass_centre()
         # wheel positions relative to the full-car mass centre (the point u, v, n, chi describe)
         pos = {"fr": (a - x_cg, w_f - y_cg), "fl": (a - x_cg, -w_f - y_cg), "rr": (-b - x_cg, w_r - y_cg)}
         pos["rl"] = (-b - x_cg, -w_r - y_cg)
@@ -299,7 +274,7 @@ class CarOnTrack:
         U = ca.SX.sym("u", len(self.controls))
         Q = ca.SX.sym("q", self.nq)
         QS = ca.SX.sym("q_s", self.nq)
-        P = ca.SX.sym("p", len(self.parameters))
+        P = ca.SX.sym("p", self.parameter_layout.size)
         return {"x": X, "xp": XP, "z": Z, "u": U, "q": Q, "q_s": QS, "p": P}
 
     def _build(self) -> None:
@@ -314,11 +289,12 @@ class CarOnTrack:
         xdot = {name: XP[i] * s_dot for i, name in enumerate(self.states.names)}
         eq = self.equations(xd, xdot, zd, ud, Q, QS, P)
         res = eq["residual"]
-        order = [*self.states.names, "vertical", "roll", "pitch", "fourth"]
-        residual = ca.vertcat(*[res[k] for k in order])
-        self.residual_names = tuple(order)
+        self.residual_names = layout.residual_names()
+        _check_declared("residual rows", res, self.residual_names)
+        residual = ca.vertcat(*[res[k] for k in self.residual_names])
         out = eq["outputs"]
-        self.output_names = tuple(out)
+        _check_declared("outputs", out, self.outputs.names)
+        self.output_names = tuple(self.outputs.names)
         self.outputs_fn = ca.Function(
             "outputs", [X, Z, U, Q, QS, P], [ca.vertcat(*[out[k] for k in self.output_names])]
         )
@@ -411,3 +387,11 @@ class CarOnTrack:
 
     def variables(self) -> dict[str, VariableSet]:
         return {"states": self.states, "controls": self.controls, "algebraics": self.algebraics}
+
+
+def _check_declared(what: str, produced: dict[str, Any], declared: Any) -> None:
+    """The equations produce exactly the declared names (a subclass adding one declares it in the layout)."""
+    extra = sorted(set(produced) - set(declared))
+    missing = sorted(set(declared) - set(produced))
+    if extra or missing:
+        raise ValueError(f"the model's {what} differ from racesim.model.layout: undeclared {extra}, missing {missing}")

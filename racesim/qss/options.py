@@ -25,6 +25,3 @@ def load_qss(data: Any, file: str | None = None, key: str = "qss") -> QSSOptions
     if not isinstance(data, dict):
         raise ConfigError("wrong type", file=file, key=key, expected="a mapping", found=data)
     return _params.from_mapping(QSSOptions, data, file=file, key=key)
-
-
-load_qss.options_class = QSSOptions  # type: ignore[attr-defined]

@@ -1,4 +1,4 @@
-"""Options of the ``simulation:`` and ``driver:`` scenario sections (validated, with units)."""
+"""Options of the ``simulation:`` scenario section (declared with units and ranges)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any
 import attrs
 
 from racesim.core import params as _params
-from racesim.core.errors import ConfigError
+from racesim.core.fields import choice, flag, names
 from racesim.core.params import quantity
 
 EVENTS = ("lap_complete", "off_track", "loss_of_control", "tyre_lift", "solver_failure")
@@ -19,7 +19,7 @@ class SimulationOptions:
     """Time-stepper options (``simulation:`` section)."""
 
     step: float = quantity("s", "fixed time step (rk4) or driver sample time (idas)", default=0.005, lower=1e-5)
-    method: str = "rk4"
+    method: str = choice("integrator: fixed-step RK4 (compiled) or CasADi's IDAS", METHODS, default="rk4")
     newton_iterations: float = quantity("-", "Newton iterations on the loads per stage", default=2, lower=1, upper=20)
     laps: float = quantity("-", "laps to run", default=1, lower=0, upper=1000)
     max_time: float = quantity("s", "stop after this much simulated time", default=600.0, lower=0.0)
@@ -38,8 +38,16 @@ class SimulationOptions:
         default=0.05,
         lower=0.0,
     )
-    stop_on: tuple[str, ...] = ("off_track", "loss_of_control", "solver_failure")
-    jit: bool = True
+    stop_on: tuple[str, ...] = names(
+        "events that end the run (every event is recorded)",
+        EVENTS,
+        default=("off_track", "loss_of_control", "solver_failure"),
+    )
+    jit: bool = flag(
+        "compile the step with the C compiler (cached by content hash); CasADi's virtual machine when false "
+        "or when compiling fails",
+        default=True,
+    )
     idas_tolerance: float = quantity("-", "IDAS relative and absolute tolerance", default=1e-8, lower=1e-14)
 
     def __attrs_post_init__(self) -> None:
@@ -52,52 +60,4 @@ class SimulationOptions:
 
 def load_simulation(data: Any, file: str | None = None, key: str = "simulation") -> SimulationOptions:
     """Validate a ``simulation:`` mapping (ConfigError naming the key path)."""
-    if not isinstance(data, dict):
-        raise ConfigError("wrong type", file=file, key=key, expected="a mapping", found=data)
-    plain = {k: v for k, v in data.items() if k not in ("method", "stop_on", "jit")}
-    opts = _params.from_mapping(SimulationOptions, plain, file=file, key=key)
-    extra: dict[str, Any] = {}
-    if "method" in data:
-        if data["method"] not in METHODS:
-            raise ConfigError(
-                "bad value", file=file, key=f"{key}.method", expected=" or ".join(METHODS), found=data["method"]
-            )
-        extra["method"] = data["method"]
-    if "stop_on" in data:
-        value = data["stop_on"]
-        if not isinstance(value, list) or any(v not in EVENTS for v in value):
-            raise ConfigError(
-                "bad value", file=file, key=f"{key}.stop_on", expected="a list of: " + ", ".join(EVENTS), found=value
-            )
-        extra["stop_on"] = tuple(value)
-    if "jit" in data:
-        if not isinstance(data["jit"], bool):
-            raise ConfigError("wrong type", file=file, key=f"{key}.jit", expected="true or false", found=data["jit"])
-        extra["jit"] = data["jit"]
-    return attrs.evolve(opts, **extra)
-
-
-load_simulation.options_class = SimulationOptions  # type: ignore[attr-defined]
-
-
-def load_driver_section(data: Any, file: str | None = None, key: str = "driver") -> dict[str, Any]:
-    """Check a ``driver:`` mapping's shape (``model`` a string); the driver class validates the rest."""
-    if not isinstance(data, dict):
-        raise ConfigError("wrong type", file=file, key=key, expected="a mapping with 'model'", found=data)
-    if "model" in data and not isinstance(data["model"], str):
-        raise ConfigError(
-            "wrong type",
-            file=file,
-            key=f"{key}.model",
-            expected="a registry key or 'module:Class'",
-            found=data["model"],
-        )
-    return {**data, "_file": file}
-
-
-def register_sections() -> None:
-    """Add the loaders to :data:`racesim.scenario.SECTIONS` (idempotent)."""
-    from racesim.scenario import SECTIONS
-
-    SECTIONS.setdefault("simulation", load_simulation)
-    SECTIONS.setdefault("driver", load_driver_section)
+    return _params.from_mapping(SimulationOptions, {} if data is None else data, file=file, key=key)

@@ -49,6 +49,8 @@ def write_run(out: Path, result: Any, surface: Any, **extra: Any) -> dict[str, A
     comments = ["racesim forward simulation; SI units; x, y, z inertial with z down; fz negative in contact"]
     if not result.complete:
         comments.append("INCOMPLETE: the run was interrupted")
+    units = {**getattr(result, "units", {}), "distance": "m", "x": "m", "y": "m", "z": "m"}
+    comments.append("units: " + ", ".join(f"{name} [{units[name]}]" for name in header if name in units))
     summ = summary(result, **extra)
     pending = summ if not result.complete else {**summ, "complete": False, "stop_reason": "writing"}
     atomic_write_text(Path(out) / "summary.json", json.dumps(pending, indent=2) + "\n")

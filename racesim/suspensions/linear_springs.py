@@ -99,12 +99,10 @@ class LinearSprings(Suspension):
     def _static(self, chassis: Any) -> tuple[Any, Any, Any, Any]:
         k = self.rates()
         g = chassis.g
-        masses = (chassis.corner_mass_fr, chassis.corner_mass_fl, chassis.corner_mass_rr, chassis.corner_mass_rl)
-        F = [m * g for m in masses]
-        M = masses[0] + masses[1] + masses[2] + masses[3]
+        F = [m * g for m in chassis.corner_masses]
+        M = chassis.setup_mass
         a, b, w_f, w_r = chassis.a, chassis.b, chassis.w_f, chassis.w_r
-        d = (w_f * (F[0] - F[1]) + w_r * (F[2] - F[3])) / (M * g)  # (A37)
-        c = (a * (F[0] + F[1]) - b * (F[2] + F[3])) / (M * g)  # (A38)
+        c, d = chassis.setup_offsets()  # (A38), (A37)
         A11 = ca.vertcat(  # (A29), last entry b k_rl
             ca.horzcat(-w_r, w_r, w_f, -w_f),
             ca.horzcat(k[0], k[1], k[2], k[3]),

@@ -23,12 +23,3 @@ __all__ = [
     "points",
     "sweep_section",
 ]
-
-
-def _register() -> None:
-    from racesim.scenario import SECTIONS
-
-    SECTIONS.setdefault("sweep", sweep_section)
-
-
-_register()

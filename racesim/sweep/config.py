@@ -24,51 +24,92 @@ from typing import Any
 
 import attrs
 
-from racesim.core.errors import ConfigError
-from racesim.core.params import close_matches
+from racesim.core.fields import FieldError, choice, custom, integer, text
+from racesim.core.params import from_mapping
 from racesim.io import yamlio
 from racesim.io.loading import check_schema, resolve_reference
 from racesim.sweep.spec import METHODS, Dimension, normalise_path, parse_values
 
-#: top-level keys of a sweep file: key -> {required, description}
-SWEEP_KEYS: dict[str, Any] = {
-    "schema_version": {"required": True, "description": "file format version, 1"},
-    "name": {"required": False, "description": "a label for the sweep (default: the file name)"},
-    "scenario": {"required": True, "description": "scenario file, relative to this file"},
-    "parameters": {
-        "required": True,
-        "description": "mapping parameter path (`car.suspension.k_rl`, `car.tyres.fr.mu_x1`, "
-        "`car.powertrain.brake_balance`, `car.aero.<field>`) -> values: `start:stop:count`, a list, "
-        "a number (fixed), or a range `start:stop` / `{start, stop}` for random and lhs",
-    },
-    "method": {
-        "required": False,
-        "description": "`grid` (default: every combination), `random` or `lhs` (Latin hypercube) over the ranges",
-    },
-    "count": {"required": False, "description": "number of points for random and lhs"},
-    "seed": {"required": False, "description": "random seed for random and lhs (default 0)"},
-    "surface": {"required": False, "description": "flat or curved (default: the scenario's)"},
-    "solver": {
-        "required": False,
-        "description": "solver options over the scenario's `solver:` section "
-        "(mesh refinement is off in sweeps: every point uses the nominal's NLP)",
-    },
-    "point_max_iter": {
-        "required": False,
-        "description": "IPOPT iteration limit of each point (default: solver.max_iter)",
-    },
-    "workers": {"required": False, "description": "worker processes of the embedded Dask LocalCluster (default 2)"},
-    "threads_per_worker": {"required": False, "description": "threads per worker (default 1)"},
-    "scheduler": {
-        "required": False,
-        "description": "address of an existing Dask scheduler (default: embedded "
-        "LocalCluster); workers need racesim and the scenario files at the same paths",
-    },
-    "best": {"required": False, "description": "number of best points printed and written to best.csv (default 10)"},
-}
+#: most local Dask worker processes a sweep may start: four per core (each holds a model and a solver, about
+#: 0.3-1 GiB; 100000 of them made the machine swap and ignore Ctrl-C)
+MAX_WORKERS = 4 * (os.cpu_count() or 1)
 
-#: keys of a scenario's ``sweep:`` section
-SECTION_KEYS = [k for k in SWEEP_KEYS if k not in ("schema_version", "scenario")]
+_PARAMETERS = (
+    "mapping parameter path (`car.suspension.k_rl`, `car.tyres.fr.mu_x1`, `car.powertrain.brake_balance`, "
+    "`car.aero.<field>`) -> values: `start:stop:count`, a list, a number (fixed), or a range `start:stop` / "
+    "`{start, stop}` for random and lhs"
+)
+
+
+def _dimensions(value: Any) -> tuple[Dimension, ...]:
+    """``parameters:`` as the sweep's dimensions (empty or null: none)."""
+    if value is None:
+        return ()
+    if not isinstance(value, Mapping):
+        raise FieldError("wrong type", "a mapping path -> values")
+    return tuple(parse_values(normalise_path(str(p)), v, key=str(p)) for p, v in value.items())
+
+
+def _solver_overrides(value: Any) -> dict[str, Any]:
+    """``solver:`` over the scenario's section: validated as a ``solver:`` section, kept as written."""
+    from racesim.lap.options import solver_options
+
+    solver_options(value, None, "")  # validates the keys and values (a ConfigError names them)
+    return dict(value or {})  # `solver:` left empty (null) means no overrides
+
+
+@attrs.frozen(kw_only=True)
+class SweepSection:
+    """A scenario's ``sweep:`` section: the keys of a sweep file except ``schema_version`` and ``scenario``."""
+
+    name: str | None = custom(
+        "a label for the sweep (default: the file name)", str, kind="text", valid="text", default=None
+    )
+    parameters: tuple[Dimension, ...] = custom(_PARAMETERS, _dimensions, kind="mapping", valid="path: values",
+                                              default=())  # fmt: skip
+    method: str = choice(
+        "`grid` (every combination), `random` or `lhs` (Latin hypercube) over the ranges", METHODS, default="grid"
+    )
+    count: int | None = integer("-", "number of points for random and lhs", default=None, lower=1, upper=100_000)
+    seed: int = integer("-", "random seed for random and lhs", default=0, lower=0, upper=2**32 - 1)
+    surface: str | None = choice("flat or curved (default: the scenario's)", ("flat", "curved"), default=None)
+    solver: dict[str, Any] = custom(
+        "solver options over the scenario's `solver:` section (mesh refinement is off in sweeps: every point "
+        "uses the nominal's NLP)",
+        _solver_overrides,
+        kind="mapping",
+        valid="keys of the `solver:` section",
+        default=attrs.Factory(dict),
+    )
+    point_max_iter: int | None = integer(
+        "-", "IPOPT iteration limit of each point (default: solver.max_iter)", default=None, lower=1, upper=1_000_000
+    )
+    workers: int = integer("-", "worker processes of the embedded Dask LocalCluster", default=2, lower=1,
+                         upper=MAX_WORKERS)  # fmt: skip
+    threads_per_worker: int = integer("-", "threads per worker", default=1, lower=1, upper=64)
+    scheduler: str | None = custom(
+        "address of an existing Dask scheduler (default: embedded LocalCluster); workers need racesim and the "
+        "scenario files at the same paths",
+        str,
+        kind="text",
+        valid="an address",
+        default=None,
+    )
+    best: int = integer("-", "number of best points printed and written to best.csv", default=10, lower=1,
+                      upper=100_000)  # fmt: skip
+
+
+@attrs.frozen(kw_only=True)
+class SweepFile(SweepSection):
+    """A sweep file: a scenario and the keys of its ``sweep:`` section (``parameters`` required)."""
+
+    schema_version: int = integer("-", "file format version", lower=1, upper=1)
+    scenario: str = text("scenario file, relative to this file", valid="a file path")
+    parameters: tuple[Dimension, ...] = custom(_PARAMETERS, _dimensions, kind="mapping", valid="path: values")
+
+
+#: the keys of a sweep file (declared by :class:`SweepFile`)
+SWEEP_KEYS: tuple[str, ...] = tuple(f.name for f in attrs.fields(SweepFile))
 
 
 @attrs.frozen
@@ -91,89 +132,15 @@ class SweepConfig:
     file: str | None = None
 
 
-#: most local Dask worker processes a sweep may start: four per core (each holds a model and a solver, about
-#: 0.3-1 GiB; 100000 of them made the machine swap and ignore Ctrl-C)
-MAX_WORKERS = 4 * (os.cpu_count() or 1)
-#: largest value of each whole-number setting
-HIGHEST = {"count": 100_000, "seed": 2**32 - 1, "point_max_iter": 1_000_000, "workers": MAX_WORKERS,
-           "threads_per_worker": 64, "best": 100_000}  # fmt: skip
+def _config(section: SweepSection, scenario: Path, file: str | None, name: str) -> SweepConfig:
+    keep = {f.name for f in attrs.fields(SweepConfig)} - {"scenario", "file", "dims", "name"}
+    values = {k: v for k, v in attrs.asdict(section, recurse=False).items() if k in keep}
+    return SweepConfig(scenario=scenario, file=file, dims=section.parameters, name=section.name or name, **values)
 
 
-def _int(data: Mapping[str, Any], key: str, file: str | None, low: int) -> int | None:
-    if key not in data or data[key] is None:
-        return None
-    value = data[key]
-    high = HIGHEST.get(key)
-    if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
-        span = f"from {low} to {high}" if high is not None else f">= {low}"
-        raise ConfigError("bad value", file=file, key=key, expected=f"a whole number {span}", found=value)
-    return value
-
-
-def _options(data: Mapping[str, Any], file: str | None, allowed: list[str]) -> dict[str, Any]:
-    for k in data:
-        if k not in allowed:
-            raise ConfigError(
-                "unknown key" + close_matches(str(k), allowed),
-                file=file,
-                key=str(k),
-                expected="one of: " + ", ".join(allowed),
-            )
-    out: dict[str, Any] = {}
-    params = data.get("parameters", {}) or {}
-    if not isinstance(params, Mapping):
-        raise ConfigError("wrong type", file=file, key="parameters", expected="a mapping path -> values")
-    out["dims"] = tuple(
-        parse_values(normalise_path(str(p)), v, file=file, key=f"parameters.{p}") for p, v in params.items()
-    )
-    if "name" in data:
-        out["name"] = str(data["name"])
-    method = data.get("method", "grid")
-    if method not in METHODS:
-        raise ConfigError("unknown method", file=file, key="method", expected=" or ".join(METHODS), found=method)
-    out["method"] = method
-    for key, low in (
-        ("count", 1),
-        ("seed", 0),
-        ("point_max_iter", 1),
-        ("workers", 1),
-        ("threads_per_worker", 1),
-        ("best", 1),
-    ):
-        value = _int(data, key, file, low)
-        if value is not None:
-            out[key] = value
-    if "surface" in data:
-        if data["surface"] not in ("flat", "curved"):
-            raise ConfigError("bad value", file=file, key="surface", expected="flat or curved", found=data["surface"])
-        out["surface"] = data["surface"]
-    if "solver" in data:
-        from racesim.lap.options import solver_options
-
-        try:
-            solver_options(data["solver"], file, "solver")  # validates the keys and values
-        except OverflowError:  # an integer beyond float range (math.isfinite in solver_options overflows)
-            raise ConfigError(
-                "bad value", file=file, key="solver", expected="finite numbers", found="a number out of range"
-            ) from None
-        out["solver"] = dict(data["solver"] or {})  # `solver:` left empty (null) means no overrides
-    if "scheduler" in data:
-        out["scheduler"] = str(data["scheduler"])
-    return out
-
-
-def sweep_section(data: Any, file: str | None, key: str) -> dict[str, Any]:
-    """A scenario's ``sweep:`` section: the keys of a sweep file except ``schema_version`` and ``scenario``.
-
-    Loader registered in racesim.scenario.SECTIONS when :mod:`racesim.sweep` is imported.
-    """
-    if not isinstance(data, Mapping):
-        raise ConfigError("wrong type", file=file, key=key, expected="a mapping", found=data)
-    try:
-        _options(data, file, SECTION_KEYS)
-    except ConfigError as exc:
-        raise exc.at(file, key) from None
-    return dict(data)
+def sweep_section(data: Any, file: str | None = None, key: str = "sweep") -> SweepSection:
+    """A scenario's ``sweep:`` section, validated (a ConfigError names the key path)."""
+    return from_mapping(SweepSection, {} if data is None else data, file=file, key=key)
 
 
 def load_sweep(path: str | Path) -> SweepConfig:
@@ -182,27 +149,13 @@ def load_sweep(path: str | Path) -> SweepConfig:
 
     file = str(path)
     data = yamlio.load(path)
-    kind = file_kind(data)
-    if kind == "scenario":
-        section = data.get("sweep") or {}
-        if not isinstance(section, Mapping):
-            raise ConfigError("wrong type", file=file, key="sweep", expected="a mapping", found=section)
-        try:
-            opts = _options(section, file, SECTION_KEYS)
-        except ConfigError as exc:
-            raise exc.at(None, "sweep") from None
-        opts.setdefault("name", str(data.get("name", Path(file).stem)) + " sweep")
-        return SweepConfig(scenario=Path(file), file=file, **opts)
+    if file_kind(data) == "scenario":
+        section = sweep_section(data.get("sweep"), file, "sweep")
+        return _config(section, Path(file), file, str(data.get("name", Path(file).stem)) + " sweep")
     data = check_schema(data, file, "sweep")
-    for k, spec in SWEEP_KEYS.items():
-        if spec["required"] and k not in data:
-            raise ConfigError("missing key", file=file, key=k, expected=spec["description"])
-    if not isinstance(data["scenario"], str):
-        raise ConfigError("wrong type", file=file, key="scenario", expected="a file path", found=data["scenario"])
-    scenario = resolve_reference(data["scenario"], file, "scenario")
-    opts = _options({k: v for k, v in data.items() if k not in ("schema_version", "scenario")}, file, SECTION_KEYS)
-    opts.setdefault("name", Path(file).stem)
-    return SweepConfig(scenario=Path(scenario), file=file, **opts)
+    sweep = from_mapping(SweepFile, data, file=file)
+    scenario = resolve_reference(sweep.scenario, file, "scenario")
+    return _config(sweep, Path(scenario), file, Path(file).stem)
 
 
 def checked_points(cfg: SweepConfig, car: Any) -> tuple[list[str], list[dict]]:

@@ -217,16 +217,9 @@ def leaf_paths(car: Any) -> dict[str, Any]:
 
 
 def parameter_vector(car: Any) -> np.ndarray:
-    """The flat parameter vector :class:`racesim.model.CarOnTrack` would build for ``car``.
-
-    Calls the model's own ``_parameter_vector`` without building the equations (which takes
-    seconds): a point only needs its new parameter values.
-    """
-    from racesim.model import CarOnTrack
-
-    proxy = CarOnTrack.__new__(CarOnTrack)
-    proxy.car = car
-    return np.array(proxy._parameter_vector(), dtype=float)
+    """The flat parameter vector of every model of ``car`` (:meth:`racesim.car.Car.parameters`), without
+    building the equations (which takes seconds): a point only needs its new parameter values."""
+    return car.parameters().values
 
 
 def check_values(car: Any, pts: Sequence[Mapping[str, float]], *, file: str | None = None) -> None:
@@ -263,7 +256,7 @@ def check_paths(car: Any, paths: Sequence[str], *, file: str | None = None) -> N
     """Raise ConfigError naming the path (with close matches) unless each is a numeric model parameter."""
     leaves = leaf_paths(car)
     numeric = {p for p, v in leaves.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
-    nominal = parameter_vector(car)
+    layout = car.parameters()
     for path in paths:
         if path not in leaves:
             near = close_matches(path, sorted(numeric))
@@ -280,15 +273,5 @@ def check_paths(car: Any, paths: Sequence[str], *, file: str | None = None) -> N
             )
         if path not in numeric:
             raise ConfigError("not a scalar numeric parameter", file=file, key=path, found=leaves[path])
-        if not _changes_vector(car, path, float(leaves[path]), nominal):
+        if path[len(PREFIX) :] not in layout:
             raise ConfigError("does not change the model (not one of its parameters)", file=file, key=path)
-
-
-def _changes_vector(car: Any, path: str, value: float, nominal: np.ndarray) -> bool:
-    for trial in (value * 1.01 + 1e-3, value * 0.99 - 1e-3):
-        try:
-            changed = parameter_vector(apply(car, {path: trial}))
-        except (ConfigError, ValueError, TypeError):
-            continue
-        return changed.shape != nominal.shape or not np.array_equal(changed, nominal)
-    return True  # both trial values rejected: cannot tell, let the points report it

@@ -225,9 +225,11 @@ def solve_point(
     try:
         entry, built = _entry(spec)
         row["built_here"] = built
-        p = _spec.parameter_vector(_spec.apply(entry.car, values))
-        if p.shape != entry.model.parameters.shape:
-            raise ValueError(f"parameter vector changed length ({p.size} vs {entry.model.parameters.size})")
+        layout = _spec.apply(entry.car, values).parameters()
+        if layout.names != entry.model.parameter_layout.names:
+            raise ValueError(f"the point's parameters ({layout.size}) are not laid out as the built model's "
+                             f"({entry.model.parameter_layout.size})")  # fmt: skip
+        p = layout.values
         warm = entry.warm_from(nominal)
         limit = entry.base_max_iter if max_iter is None else int(max_iter)
         entry.backend.options["ipopt.max_iter"] = limit

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 import re
-import sys
-import types
 from pathlib import Path
 
 import attrs
@@ -15,6 +13,7 @@ from racesim import docgen, scenario
 from racesim.chassis import Chassis
 from racesim.cli import main
 from racesim.core import params, registry
+from racesim.core.fields import integer
 from racesim.core.params import quantity
 from racesim.tyres.base import Tyre, TyreForces
 
@@ -123,11 +122,7 @@ def test_scenario_section_with_options_class_is_documented(monkeypatch):
 
         tolerance: float = quantity("-", "NLP tolerance", default=1e-8, lower=0.0, lower_open=True)
 
-    def load_solver(data, file, key):
-        return params.from_mapping(SolverOptions, data, file=file, key=key)
-
-    load_solver.options_class = SolverOptions
-    monkeypatch.setitem(scenario.SECTIONS, "solver", load_solver)
+    monkeypatch.setitem(scenario.SECTIONS, "solver", SolverOptions)
     text = docgen.yaml_reference()
     assert "### Section solver" in text
     rows = _table_rows(text, "### Section solver")
@@ -135,19 +130,40 @@ def test_scenario_section_with_options_class_is_documented(monkeypatch):
     assert "see [solver](#section-solver)" in text
 
 
+def test_every_section_key_is_documented_from_its_declaration():
+    """Every field of every scenario section and of the sweep file has a row with its type, default and range."""
+    from racesim.sweep.config import SweepFile
+
+    text = docgen.yaml_reference()
+    for name, cls in (*scenario.SECTIONS.items(), ("sweep file", SweepFile)):
+        heading = f"### Section {name}" if name != "sweep file" else "## Sweep files"
+        rows = _table_rows(text, heading)
+        assert list(rows) == [f.name for f in attrs.fields(cls)], name
+        for f in attrs.fields(cls):
+            kind, _units, default, valid = rows[f.name][1:5]
+            assert kind and valid, (name, f.name)
+            assert (default == "required") == (f.default is attrs.NOTHING), (name, f.name)
+
+
 def test_track_keys_and_sweep_keys_are_picked_up(monkeypatch):
     import racesim.track
+    from racesim.sweep import config
 
-    monkeypatch.setattr(racesim.track, "TRACK_KEYS", {"schema_version": True, "centreline": True}, raising=False)
-    sweep = types.ModuleType("racesim.sweep")
-    sweep.SWEEP_KEYS = {"scenario": True, "parameters": True, "jobs": False}
-    monkeypatch.setitem(sys.modules, "racesim.sweep", sweep)
+    keys = {"schema_version": True, "centreline": True}
+    monkeypatch.setattr(racesim.track, "TRACK_KEYS", keys)
+
+    @attrs.frozen(kw_only=True)
+    class SweepFile(config.SweepFile):
+        """A sweep file with one more key."""
+
+        jobs: int = integer("-", "parallel jobs", default=1, lower=1)
+
+    monkeypatch.setattr(config, "SweepFile", SweepFile)
     text = docgen.yaml_reference()
     track_part = text[text.index("## Track files") : text.index("## Scenario files")]
     assert "| `centreline` | yes |" in track_part
     sweep_part = text[text.index("## Sweep files") : text.index("## Components")]
-    assert "Not yet" not in sweep_part
-    assert "| `jobs` | no |" in sweep_part and "| `parameters` | yes |" in sweep_part
+    assert "| `jobs` | integer | - | 1 |" in sweep_part and "| `parameters` | mapping | - | required |" in sweep_part
 
 
 def test_output_is_deterministic_and_portable(monkeypatch):

@@ -70,3 +70,38 @@ def test_a_reference_given_apart_reaches_the_driver(tmp_path: Path) -> None:
 def test_an_unknown_driver_is_refused_naming_the_key() -> None:
     with pytest.raises(ConfigError, match=r"driver\.model"):
         _scenario({"model": "no_such_driver"}).driver()
+
+
+@pytest.mark.parametrize(
+    ("section", "value", "key"),
+    [
+        ("qss", {"step": 0.1}, "qss.step"),
+        ("simulation", {"method": "euler"}, "simulation.method"),
+        ("solver", {"intervals": 2.5}, "solver.intervals"),
+        ("sweep", {"workers": 0}, "sweep.workers"),
+    ],
+)
+def test_every_section_is_validated_with_only_the_scenario_module_imported(section, value, key) -> None:
+    """The section table is static: no section's module needs to have been imported for its checks to run."""
+    import json
+    import subprocess
+    import sys
+
+    data = {"schema_version": 1, "car": "../cars/nascar_cup.yaml", "track": "../tracks/darlington.yaml", section: value}
+    code = (
+        "import json, sys\n"
+        "from racesim.core.errors import ConfigError\n"
+        "from racesim.scenario import scenario_from_mapping\n"
+        "try:\n"
+        f"    scenario_from_mapping(json.loads(sys.argv[1]), file={str(SCENARIO)!r})\n"
+        "except ConfigError as exc:\n"
+        "    print(exc.key)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code, json.dumps(data)], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == key
+
+
+def test_a_recording_section_is_refused_the_recording_is_chosen_on_the_command_line() -> None:
+    data = {"schema_version": 1, "car": "../cars/nascar_cup.yaml", "track": "../tracks/darlington.yaml"}
+    with pytest.raises(ConfigError, match="recording"):
+        scenario_from_mapping({**data, "recording": {"path": "lap.rrd"}}, file=str(SCENARIO))

@@ -18,8 +18,8 @@ from racesim.car import car_from_mapping
 from racesim.commands.check import summarise
 from racesim.io import loading, yamlio
 from racesim.io.loading import check_schema, load_component
-from racesim.scenario import scenario_from_mapping
-from racesim.sim.options import load_driver_section, load_simulation, register_sections
+from racesim.scenario import DriverSection, scenario_from_mapping
+from racesim.sim.options import load_simulation
 from racesim.track import Track
 from tests.hardening.strategies import (
     CAR,
@@ -34,8 +34,6 @@ from tests.hardening.strategies import (
     values,
 )
 
-register_sections()  # scenario loads validate simulation: and driver: as `racesim simulate` does
-
 
 def _track(doc, file="random.yaml"):
     return Track(check_schema(doc, file, "track"), file)
@@ -44,7 +42,7 @@ def _track(doc, file="random.yaml"):
 def _driver(doc, file="random.yaml"):
     from racesim.core import registry
 
-    section = load_driver_section(doc, file, "driver")
+    section = DriverSection.load(doc, file, "driver")
     section.pop("_file")
     cls = registry.resolve("drivers", section.get("model", "path_following"), file=file, key="driver.model")
     return cls.from_mapping(section, file=file, key="driver")

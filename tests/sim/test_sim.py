@@ -252,6 +252,15 @@ def test_cli_writes_summary_and_trajectory(tmp_path):
     head = next(ln for ln in (out / "trajectory.csv").read_text().splitlines() if not ln.startswith("#")).split(",")
     for col in ("time", "distance", "u", "n", "fz_fr", "fx_rr", "x", "y", "z"):
         assert col in head
+    units_line = next(ln for ln in (out / "trajectory.csv").read_text().splitlines() if ln.startswith("# units: "))
+    units = dict(item.rstrip("]").split(" [") for item in units_line[len("# units: ") :].split(", "))
+    assert (units["time"], units["u"], units["fz_fr"], units["alpha_rl"], units["omega_z"]) == (
+        "s",
+        "m/s",
+        "N",
+        "rad",
+        "rad/s",
+    )
 
 
 def test_cli_bad_simulation_section_exits_2(tmp_path):

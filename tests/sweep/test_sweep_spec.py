@@ -202,7 +202,7 @@ def test_scenario_sweep_section(tmp_path):
     yamlio.dump(path, data)
     cfg = load_sweep(path)
     assert cfg.method == "lhs" and cfg.count == 4 and cfg.dims[0].path == "car.suspension.k_rl"
-    assert load_scenario(path).section("sweep")["count"] == 4
+    assert load_scenario(path).section("sweep").count == 4
     data["sweep"]["cuont"] = 3
     yamlio.dump(path, data)
     with pytest.raises(ConfigError, match=r"sweep\.cuont.*did you mean 'count'"):
