@@ -20,6 +20,8 @@ ALLOWED: dict[str, set[str]] = {
     # a driver also reads the car-on-track model it drives (its linearisation, the actuator layer)
     "drivers": {"core", "io", "chassis", "model", *CAR_COMPONENTS},
     "ocp": {"core", "io"},
+    # the multibody layer: bodies, joints, trees and force elements, for any mechanism (no car, no track)
+    "multibody": {"core"},
 }
 #: the only module that imports rerun
 RERUN_MODULE = "racesim.io.recording"
@@ -86,6 +88,7 @@ def test_every_module_keeps_its_layers_import_rule() -> None:
         ("racesim.drivers.fancy", "from racesim import lap\n", "the drivers layer"),
         ("racesim.core.fancy", "from racesim.io.yamlio import load\n", "the core layer"),
         ("racesim.ocp.fancy", "from racesim.model import CarOnTrack\n", "the ocp layer"),
+        ("racesim.multibody.fancy", "from racesim.chassis import CORNERS\n", "the multibody layer"),
         ("racesim.lap.fancy", "import rerun as rr\n", "only racesim.io.recording imports rerun"),
     ],
 )

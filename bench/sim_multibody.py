@@ -1,0 +1,102 @@
+"""Benchmark of the multibody layer (issue [L]): how the forward dynamics scale with the number of bodies.
+
+For random trees of 10, 30 and 100 bodies (a free-flyer root, then revolute, prismatic and fixed
+joints, a spring on every prismatic joint), prints the coordinates, the time to build and compile the
+ABA as an SX Function, the time per ABA evaluation (CasADi's virtual machine), and the real-time
+factor of a compiled RK4 step at 1 ms advanced 1000 steps per call (``mapaccum``), over 5 s simulated.
+
+    .venv/bin/python bench/sim_multibody.py
+    .venv/bin/python bench/sim_multibody.py --bodies 10 30 100 300
+    .venv/bin/python bench/sim_multibody.py --jit      # the chunk compiled to C (cached by content hash)
+
+Run with nothing else on the machine. The full-vehicle model (the issue's 50x target) is not built yet.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import sys
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from racesim.multibody.forces import JointSpring
+from racesim.multibody.joints import Prismatic
+from tests.multibody.randomtree import random_state, random_tree
+
+
+def measure(n_bodies: int, seconds: float = 5.0, h: float = 1e-3, per_call: int = 1000, jit: bool = False) -> dict:
+    rng = np.random.default_rng(n_bodies)
+    tree = random_tree(rng, n_bodies, gravity=(0.0, 0.0, 9.81))
+    for link in tree.links:
+        if isinstance(link.joint, Prismatic):
+            tree.add_element(JointSpring(link.body.name, 1e3))
+    t0 = time.perf_counter()
+    nq, nv = tree.nq, tree.nv
+    x = ca.SX.sym("x", nq + nv)
+    q, v = x[:nq], x[nq:]
+    f = ca.Function("f", [x], [ca.vertcat(tree.configuration_rate(q, v), tree.dynamics(q, v, ca.DM.zeros(nv)))])
+    build = time.perf_counter() - t0
+    q0, v0, _ = random_state(rng, tree)
+    state = np.r_[q0, 0.1 * v0]
+    t0 = time.perf_counter()
+    calls = 200
+    for _ in range(calls):
+        f(state)
+    per_eval = (time.perf_counter() - t0) / calls
+    k1 = f(x)
+    k2 = f(x + h / 2 * k1)
+    k3 = f(x + h / 2 * k2)
+    k4 = f(x + h * k3)
+    xn = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    step = ca.Function("step", [x], [ca.vertcat(tree.normalise(xn[:nq]), xn[nq:])])
+    chunk = step.mapaccum(f"mb_chunk_{n_bodies}", per_call)
+    compile_s = 0.0
+    if jit:
+        from racesim.sim.compile import compiled
+
+        t0 = time.perf_counter()
+        chunk = compiled(chunk)
+        compile_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    simulated = 0.0
+    while simulated < seconds:
+        out = chunk(state)
+        state = np.asarray(out[:, -1]).ravel()
+        simulated += per_call * h
+    wall = time.perf_counter() - t0
+    return {
+        "bodies": n_bodies,
+        "nq": nq,
+        "nv": nv,
+        "build_s": build,
+        "eval_us": per_eval * 1e6,
+        "rtf": simulated / wall,
+        "compile_s": compile_s,
+        "finite": bool(np.all(np.isfinite(state))),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bodies", type=int, nargs="+", default=[10, 30, 100])
+    ap.add_argument("--jit", action="store_true", help="compile the RK4 chunk to C (cached; compile time apart)")
+    args = ap.parse_args(argv)
+    where = "compiled C" if args.jit else "CasADi virtual machine"
+    print(f"multibody layer: random trees, ABA + force elements, RK4 at 1 ms, 1000 steps per call ({where})")
+    print(f"{'bodies':>6} {'nq':>5} {'nv':>5} {'build s':>8} {'compile s':>9} {'ABA us':>8} {'real-time x':>12} finite")
+    for n in args.bodies:
+        r = measure(n, jit=args.jit)
+        print(f"{r['bodies']:>6} {r['nq']:>5} {r['nv']:>5} {r['build_s']:>8.2f} {r['compile_s']:>9.1f} "
+              f"{r['eval_us']:>8.1f} {r['rtf']:>12.1f} {r['finite']}")  # fmt: skip
+    print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
