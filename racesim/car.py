@@ -11,6 +11,7 @@ Car file layout (SI units; angles may be given as ``NAME_deg``)::
     aero: aero.yaml                                  # inline mapping or a file path
     suspension: {model: linear_springs, k_fr: 281.63e3, ...}
     powertrain: {model: power_limited, p_max: 410.135e3, brake_balance: 0.45, k_diff: 2.5e4}
+    multibody: nascar_cup_multibody.yaml            # optional: the multibody car's own data
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from racesim.core import params as _params
 from racesim.core.errors import ConfigError
 from racesim.io import yamlio
 from racesim.io.loading import SCHEMA_VERSION, check_keys, check_schema, load_component
+from racesim.multibody_data import MultibodyCarData
 from racesim.powertrains.base import Powertrain
 from racesim.suspensions.base import StaticSetup, Suspension
 from racesim.tyres.base import Tyre
@@ -41,6 +43,8 @@ class Car:
     suspension: Suspension
     powertrain: Powertrain
     aero: Aero | None = None
+    #: the multibody car's own data (unsprung masses, tyre radial stiffness, kinematics; issue [L])
+    multibody: MultibodyCarData | None = None
     source: str | None = attrs.field(default=None, eq=False)
 
     def tyre(self, corner: str) -> Tyre:
@@ -58,6 +62,8 @@ class Car:
             out["aero"] = self.aero.to_mapping()
         out["suspension"] = self.suspension.to_mapping()
         out["powertrain"] = self.powertrain.to_mapping()
+        if self.multibody is not None:
+            out["multibody"] = _params.to_mapping(self.multibody)
         return out
 
     def _parameter_owners(self) -> list[tuple[str, Any]]:
@@ -138,6 +144,7 @@ _CAR_KEYS = {
     "aero": True,
     "suspension": True,
     "powertrain": True,
+    "multibody": False,
 }
 
 
@@ -174,6 +181,7 @@ def car_from_mapping(data: Any, *, file: str | None = None) -> Car:
     aero = load_component("aero", data["aero"], file=file, key="aero") if "aero" in data else None
     suspension = load_component("suspensions", data["suspension"], file=file, key="suspension")
     powertrain = load_component("powertrains", data["powertrain"], file=file, key="powertrain")
+    multibody = _multibody_data(data["multibody"], file) if "multibody" in data else None
     return Car(
         name=name,
         chassis=chassis,
@@ -181,8 +189,19 @@ def car_from_mapping(data: Any, *, file: str | None = None) -> Car:
         aero=aero,  # type: ignore[arg-type]
         suspension=suspension,  # type: ignore[arg-type]
         powertrain=powertrain,  # type: ignore[arg-type]
+        multibody=multibody,
         source=file,
     )
+
+
+def _multibody_data(entry: Any, file: str | None) -> MultibodyCarData:
+    """The ``multibody:`` entry: an inline mapping or a file of its own (``schema_version: 1``)."""
+    if isinstance(entry, str):
+        from racesim.io.loading import resolve_reference
+
+        ref = resolve_reference(entry, file, "multibody")
+        return _params.from_mapping(MultibodyCarData, yamlio.load(ref), file=str(ref), ignore=("schema_version",))
+    return _params.from_mapping(MultibodyCarData, entry, file=file, key="multibody")
 
 
 def load_car(path: str | Path) -> Car:

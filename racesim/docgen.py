@@ -56,6 +56,8 @@ _KEY_NOTES: dict[str, str] = {
     "track": "path of the track file, relative to this file",
     "direction": "running direction (Appendix 1)",
     "surface": "surface variant used by the model",
+    "multibody": "[Multibody data](#multibody-data) of the multibody car, inline or the path of a YAML file "
+    "holding them (default: every default)",
 }
 
 #: Top-level keys that hold a component entry of a kind (``model:`` plus its parameters).
@@ -263,6 +265,11 @@ def _car_section() -> list[str]:
     lines = ["## Car files", "", first_line(car), ""]
     lines += ["Top-level keys:", "", *key_table(getattr(car, "_CAR_KEYS", {})), ""]
     lines += ["### Chassis", "", f"`{_qualname(Chassis)}`: {first_line(Chassis)}", "", *parameter_table(Chassis), ""]
+    from racesim.multibody_data import MultibodyCarData
+
+    lines += ["### Multibody data", "", f"`{_qualname(MultibodyCarData)}`: {first_line(MultibodyCarData)}", ""]
+    lines += ["The optional `multibody:` key: a mapping or a file path (`cars/nascar_cup_multibody.yaml`).", ""]
+    lines += [*parameter_table(MultibodyCarData), ""]
     return lines
 
 

@@ -1,0 +1,29 @@
+# The multibody car's own data (issue [L]): what the paper does not give, with its reasoning.
+# A car file uses it with `multibody: nascar_cup_multibody.yaml` (without the key, these same values
+# are the defaults: racesim/multibody_data.py, tests/model/test_multibody_car.py checks they agree).
+# SI units. The sprung mass, its mass centre and inertia are the Table A2 car less these parts.
+schema_version: 1
+# Wheel and tyre about 31 kg (a 15x12 in steel wheel about 11 kg, a Cup tyre about 20 kg); hub,
+# upright and brake about 24 kg in front, 29 kg at the rear (the larger hub carrier).
+unsprung_mass_front: 55.0
+unsprung_mass_rear: 60.0
+wheel_mass: 31.0
+# about m R^2 / 2 for 31 kg at R = 0.36 m, plus the brake rotor's 0.1 kg m^2
+wheel_spin_inertia: 2.1
+carrier_inertia: 0.6
+# Cup tyres at 25-50 psi: about 2000 lb/in; damping about 5 % of critical on the unsprung mass
+tyre_vertical_stiffness: 3.5e5
+tyre_vertical_damping: 600.0
+# about 30 % of critical on each corner's sprung share
+damper_front: 6000.0
+damper_rear: 5000.0
+# the Appendix 5 set-up carries the car on its four corner springs: no bars
+anti_roll_bar_front: 0.0
+anti_roll_bar_rear: 0.0
+# short-long-arm front (negative: the top of the wheel moves inboard in bump), trailing-arm-like rear
+camber_gain_front: -0.35
+camber_gain_rear: -0.1
+bump_steer_front: 0.0
+bump_steer_rear: 0.0
+track_change_front: 0.05
+track_change_rear: 0.02
