@@ -26,6 +26,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from racesim.multibody.forces import JointSpring
+from racesim.multibody.integrate import rk4_step
 from racesim.multibody.joints import Prismatic
 from tests.multibody.randomtree import random_state, random_tree
 
@@ -49,12 +50,7 @@ def measure(n_bodies: int, seconds: float = 5.0, h: float = 1e-3, per_call: int 
     for _ in range(calls):
         f(state)
     per_eval = (time.perf_counter() - t0) / calls
-    k1 = f(x)
-    k2 = f(x + h / 2 * k1)
-    k3 = f(x + h / 2 * k2)
-    k4 = f(x + h * k3)
-    xn = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    step = ca.Function("step", [x], [ca.vertcat(tree.normalise(xn[:nq]), xn[nq:])])
+    step = rk4_step(tree, lambda y: f(y), h)
     chunk = step.mapaccum(f"mb_chunk_{n_bodies}", per_call)
     compile_s = 0.0
     if jit:

@@ -16,6 +16,7 @@ from racesim.core.errors import ConfigError
 from racesim.core.params import from_mapping
 from racesim.io import yamlio
 from racesim.model.multibody_car import build
+from racesim.multibody.integrate import rk4_step
 from racesim.multibody_data import MultibodyCarData
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -84,16 +85,8 @@ def test_the_car_settles_from_a_drop_to_its_static_state(car) -> None:
     q0 = np.asarray(mb.configuration(rest["z"] - 0.02, rest["roll"], rest["pitch"], list(rest["travel"].values())))
     q0 = q0.ravel()
     nq, nv = tree.nq, tree.nv
-    x = ca.SX.sym("x", nq + nv)
-    f = ca.Function("f", [x], [ca.vertcat(tree.configuration_rate(x[:nq], x[nq:]),
-                                          mb.accelerations(x[:nq], x[nq:], ca.DM.zeros(nv)))])  # fmt: skip
-    h = 5e-4
-    k1 = f(x)
-    k2 = f(x + h / 2 * k1)
-    k3 = f(x + h / 2 * k2)
-    k4 = f(x + h * k3)
-    xn = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    step = ca.Function("step", [x], [ca.vertcat(tree.normalise(xn[:nq]), xn[nq:])])
+    step = rk4_step(tree, lambda x: ca.vertcat(tree.configuration_rate(x[:nq], x[nq:]),
+                                               mb.accelerations(x[:nq], x[nq:], ca.DM.zeros(nv))), 5e-4)  # fmt: skip
     traj = np.asarray(step.mapaccum("run", 4000)(np.r_[q0, np.zeros(nv)])).T  # 2 s
     z = traj[:, 2]
     assert z.max() > rest["z"] + 0.005  # it fell and compressed the springs past the rest state

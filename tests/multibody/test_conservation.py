@@ -12,6 +12,7 @@ import numpy as np
 
 from racesim.multibody import Body, Curve, CurveJoint, MultibodyTree, Prismatic, Revolute, Transform
 from racesim.multibody.forces import AntiRollBar, JointDamper, JointSpring, PointSpring
+from racesim.multibody.integrate import rk4_step
 from racesim.multibody.joints import spatial_cross_check
 from tests.multibody.randomtree import random_body, random_state, random_tree
 
@@ -19,21 +20,9 @@ from tests.multibody.randomtree import random_body, random_state, random_tree
 def _rk4_run(tree: MultibodyTree, q0, v0, h: float, steps: int) -> tuple[np.ndarray, np.ndarray]:
     """``steps`` RK4 steps of ``h`` seconds from ``(q0, v0)`` with zero joint forces; (steps + 1, nq), (.., nv)."""
     nq, nv = tree.nq, tree.nv
-    x = ca.SX.sym("x", nq + nv)
     zero = ca.DM.zeros(nv)
-
-    def f(state):
-        q, v = state[:nq], state[nq:]
-        return ca.vertcat(tree.configuration_rate(q, v), tree.dynamics(q, v, zero))
-
-    f_fn = ca.Function("f", [x], [f(x)])
-    k1 = f_fn(x)
-    k2 = f_fn(x + h / 2 * k1)
-    k3 = f_fn(x + h / 2 * k2)
-    k4 = f_fn(x + h * k3)
-    xn = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    xn = ca.vertcat(tree.normalise(xn[:nq]), xn[nq:])
-    step = ca.Function("step", [x], [xn])
+    step = rk4_step(tree, lambda x: ca.vertcat(tree.configuration_rate(x[:nq], x[nq:]),
+                                               tree.dynamics(x[:nq], x[nq:], zero)), h)  # fmt: skip
     run = step.mapaccum("run", steps)
     traj = np.asarray(run(np.r_[q0, v0])).T
     traj = np.vstack([np.r_[q0, v0], traj])
