@@ -9,7 +9,10 @@ factor of a compiled RK4 step at 1 ms advanced 1000 steps per call (``mapaccum``
     .venv/bin/python bench/sim_multibody.py --bodies 10 30 100 300
     .venv/bin/python bench/sim_multibody.py --jit      # the chunk compiled to C (cached by content hash)
 
-Run with nothing else on the machine. The full-vehicle model (the issue's 50x target) is not built yet.
+The last row is the full multibody car (``racesim.model.multibody_car``: 11 bodies, 16 velocity and 8
+transient-slip states) at full throttle on a flat straight from 85 m/s with a steering loop, over 10 s.
+
+Run with nothing else on the machine.
 """
 
 from __future__ import annotations
@@ -78,6 +81,40 @@ def measure(n_bodies: int, seconds: float = 5.0, h: float = 1e-3, per_call: int 
     }
 
 
+def measure_car(seconds: float = 10.0, h: float = 1e-3, per_call: int = 1000, jit: bool = False) -> dict:
+    from racesim.car import load_car
+    from racesim.model.multibody_car import build
+
+    mb = build(load_car(Path(__file__).resolve().parents[1] / "cars" / "nascar_cup.yaml"))
+    nq, nv = mb.tree.nq, mb.tree.nv
+
+    def controls(x):
+        psi, _, y = mb.heading(x[:nq])
+        steer = -(0.5 * psi + 0.01 * y + 0.05 * x[nq + 5])
+        return ca.vertcat(steer * mb.params.rack_ratio, 1.0, 0.0)
+
+    t0 = time.perf_counter()
+    step = rk4_step(mb.tree, lambda x: mb.rates(x, controls(x)), h, n_extra=mb.n_slips, name="car_step")
+    chunk = step.mapaccum("mb_car_chunk", per_call)
+    build_s = time.perf_counter() - t0
+    compile_s = 0.0
+    if jit:
+        from racesim.sim.compile import compiled
+
+        t0 = time.perf_counter()
+        chunk = compiled(chunk)
+        compile_s = time.perf_counter() - t0
+    state = mb.rolling_state(85.0)
+    t0 = time.perf_counter()
+    simulated = 0.0
+    while simulated < seconds:
+        state = np.asarray(chunk(state)[:, -1]).ravel()
+        simulated += per_call * h
+    wall = time.perf_counter() - t0
+    return {"bodies": len(mb.tree.links), "nq": nq, "nv": nv, "build_s": build_s, "compile_s": compile_s,
+            "eval_us": float("nan"), "rtf": simulated / wall, "finite": bool(np.all(np.isfinite(state)))}  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bodies", type=int, nargs="+", default=[10, 30, 100])
@@ -90,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
         r = measure(n, jit=args.jit)
         print(f"{r['bodies']:>6} {r['nq']:>5} {r['nv']:>5} {r['build_s']:>8.2f} {r['compile_s']:>9.1f} "
               f"{r['eval_us']:>8.1f} {r['rtf']:>12.1f} {r['finite']}")  # fmt: skip
+    r = measure_car(jit=args.jit)
+    print(f"{'car':>6} {r['nq']:>5} {r['nv']:>5} {r['build_s']:>8.2f} {r['compile_s']:>9.1f} {'-':>8} "
+          f"{r['rtf']:>12.1f} {r['finite']}   (the multibody car, {r['bodies']} bodies, + 8 slip states)")  # fmt: skip
     print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
     return 0
 

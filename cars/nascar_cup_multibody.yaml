@@ -27,3 +27,16 @@ bump_steer_front: 0.0
 bump_steer_rear: 0.0
 track_change_front: 0.05
 track_change_rear: 0.02
+# transient slips: about 0.2-0.4 m longitudinal, one to two contact-patch lengths laterally
+relaxation_length_x: 0.3
+relaxation_length_y: 0.5
+# 0.25 kg m^2 at the crank times a 3.5:1 overall ratio squared, split between the rear wheels
+drivetrain_inertia: 3.0
+# about 1.2 g of deceleration at a 0.36 m rolling radius
+brake_torque_max: 7000.0
+max_drive_torque: 6000.0
+# steering-wheel angle per road-wheel angle
+rack_ratio: 13.0
+# the locked differential's compliance: two half-shafts of about 40 kN m/rad in series, lightly damped
+axle_torsional_stiffness: 2.0e4
+axle_torsional_damping: 30.0

@@ -68,3 +68,35 @@ class MultibodyCarData:
     )
     track_change_rear: float = quantity("m/m", "lateral motion of the rear contact point per metre of bump",
                                         default=0.02)  # fmt: skip
+    relaxation_length_x: float = quantity(
+        "m", "longitudinal relaxation length of the tyre (transient slip ratio; about 0.2-0.4 m for a race "
+        "tyre)", default=0.3, lower=1e-3,
+    )  # fmt: skip
+    relaxation_length_y: float = quantity(
+        "m", "lateral relaxation length of the tyre (transient slip angle; about one to two contact-patch "
+        "lengths, 0.4-0.8 m)", default=0.5, lower=1e-3,
+    )  # fmt: skip
+    drivetrain_inertia: float = quantity(
+        "kg m^2", "engine, gearbox and driveshaft inertia seen at the rear axle (0.25 kg m^2 at the crank times "
+        "a 3.5:1 overall ratio squared, about 3), split between the rear wheels", default=3.0, lower=0.0,
+    )  # fmt: skip
+    brake_torque_max: float = quantity(
+        "N m", "total brake torque at full pedal (enough to lock the wheels: about 1.2 g of deceleration at "
+        "0.36 m rolling radius)", default=7000.0, lower=0.0, lower_open=True,
+    )  # fmt: skip
+    max_drive_torque: float = quantity(
+        "N m", "largest total drive torque at the rear axle (first gear; the power limit governs above a few m/s)",
+        default=6000.0, lower=0.0, lower_open=True,
+    )  # fmt: skip
+    rack_ratio: float = quantity(
+        "-", "steering-wheel angle per road-wheel angle (a Cup car's 12:1 to 15:1 box)", default=13.0, lower=1.0
+    )
+    axle_torsional_stiffness: float = quantity(
+        "N m/rad", "torsional stiffness between the rear wheels through the locked differential (two half-shafts "
+        "of about 40 kN m/rad in series); the paper's K_diff is the rigid limit of its quasi-static model",
+        default=2.0e4, lower=0.0, lower_open=True,
+    )  # fmt: skip
+    axle_torsional_damping: float = quantity(
+        "N m s/rad", "damping of that twist (about 10 % of critical on the wheels' relative spin)", default=30.0,
+        lower=0.0,
+    )  # fmt: skip

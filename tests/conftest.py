@@ -85,6 +85,7 @@ SOLVE_MODULES = frozenset(
         "tests/lap/test_corpus.py",
         "tests/lap/test_sliding.py",
         "tests/lap/test_solve_cli.py",
+        "tests/model/test_multibody_car.py",
         "tests/model/test_qss.py",
         "tests/model/test_qss_cli.py",
         "tests/ocp/test_casadi_lgr.py",

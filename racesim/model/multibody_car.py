@@ -21,15 +21,19 @@ Force elements
 
 * corner springs with the paper's rates: at zero travel a spring carries the set-up corner load less
   the unsprung weight, ``k_c (X_c + p_c) - m_u g`` (Appendix 5: ``k (X + p) = M_c g``);
-* dampers, anti-roll bars (when their rates are positive) and a stiff steering servo;
+* dampers and anti-roll bars (when their rates are positive); a stiff servo steers the knuckles;
 * tyres: the radial force ``k_t delta + c_t d(delta)/dt`` (smoothly zero off the road) at the lowest
   point of the wheel's circle, where ``delta`` is the free radius less the distance from the wheel
-  centre to the road along the wheel plane. The free radius is the tyre's rolling radius ``R_c`` plus
-  its deflection under the set-up load, so the Table A2 radii are the loaded radii of the set-up.
+  centre to the road along the wheel plane (the free radius is the tyre's rolling radius ``R_c`` plus
+  its deflection under the set-up load, so the Table A2 radii are the loaded radii of the set-up);
+  along the road the Tyre component's combined-slip forces at transient slips (relaxation lengths);
+* the drive (the paper's power limit on the rear wheels, coupled by the locked axle's torsion), the
+  brakes at the paper's balance, the aero map on the chassis at its dynamic ride heights.
 
-Not built yet (see the issue's closing note): the tyres' horizontal forces (slips from wheel spin,
-relaxation lengths), road contact on a curved or cambered Surface, the drivetrain and brakes, drivers
-and the simulate command.
+State ``x = (q, v, kappa_c, alpha_c)``; controls ``(steering-wheel angle, throttle 0-1, brake 0-1)``;
+:meth:`MultibodyCar.rates` gives ``dx/dt``. docs/model.md §7.2 lists the checks against the paper's
+model and what is not built yet (road contact on a curved or cambered surface, the issue's drivers
+and command, the MF 6.1 tyre, the recording).
 """
 
 from __future__ import annotations
@@ -44,7 +48,7 @@ from racesim.car import Car
 from racesim.chassis import CORNERS
 from racesim.core.smooth import smooth_max
 from racesim.multibody import Body, Curve, CurveJoint, FreeFlyer, MultibodyTree, Revolute, Transform
-from racesim.multibody.forces import AntiRollBar, JointDamper, JointSpring
+from racesim.multibody.forces import AntiRollBar, JointCoupling, JointDamper, JointSpring
 from racesim.multibody.spatial import rotation
 from racesim.multibody.tree import point_force
 from racesim.multibody_data import MultibodyCarData
@@ -55,6 +59,8 @@ STEER_SERVO = (2e4, 200.0)
 KNUCKLE = (2.0, 0.05)
 #: smoothing of the tyre's lift-off, m of deflection
 LIFT_OFF_SMOOTH = 1e-4
+#: the smallest wheel speed (m/s) the slips are divided by (below it they relax to the creep at this speed)
+SLIP_SPEED_FLOOR = 1.0
 
 
 def _parallel_axis(r: np.ndarray) -> np.ndarray:
@@ -75,10 +81,25 @@ class MultibodyCar:
     wheels: dict[str, int]
     #: the carrier body's index per corner
     carriers: dict[str, int]
+    #: the full car's mass centre in chassis coordinates (m); the aero loads act at the road point below it
+    mass_centre: tuple[float, float, float]
+
+    # ------------------------------------------------------------------ state
+    @property
+    def n_slips(self) -> int:
+        """Transient slip states after ``(q, v)``: ``kappa_c`` then ``alpha_c`` per corner (fr, fl, rr, rl)."""
+        return 8
+
+    def split(self, x: Any) -> tuple[Any, Any, Any, Any]:
+        """``(q, v, kappa, alpha)`` of a state column."""
+        nq, nv = self.tree.nq, self.tree.nv
+        return x[:nq], x[nq : nq + nv], x[nq + nv : nq + nv + 4], x[nq + nv + 4 : nq + nv + 8]
 
     # ------------------------------------------------------------------ tyres
     def tyre_contacts(self, q: Any, v: Any) -> dict[str, dict[str, Any]]:
-        """Per corner: ``deflection`` (m), its rate (m/s), the contact point (world, m) and the wheel's pose."""
+        """Per corner on the flat road z = 0: ``deflection`` (m) and its rate (m/s), the ``contact`` point
+        (world, m), the wheel's ``pose``, its heading ``l`` and lateral ``t`` directions in the road plane
+        (world), the hub's speeds ``vx``, ``vy`` along them (m/s) and the forward ``spin`` rate (rad/s)."""
         poses, velocities = self.tree.placements(q), self.tree.velocities(q, v)
         out = {}
         down = ca.DM([0.0, 0.0, 1.0])
@@ -89,39 +110,169 @@ class MultibodyCar:
             d = down - ca.dot(down, axis) * axis
             d = d / ca.sqrt(ca.dot(d, d))
             reach = -centre[2] / d[2]  # from the centre along d to the road z = 0
-            contact = centre + reach * d
-            w_world = ca.mtimes(X.rotation, velocities[self.wheels[c]][3:])  # the centre's velocity
+            body_velocity = velocities[self.wheels[c]]
+            hub = ca.mtimes(X.rotation, body_velocity[3:])  # the centre's velocity, world
+            heading = ca.cross(axis, down)
+            heading = heading / ca.sqrt(ca.dot(heading, heading))
+            lateral = ca.cross(down, heading)
             out[c] = {
                 "deflection": self.free_radius[c] - reach,
-                "deflection_rate": w_world[2] / d[2],
-                "contact": contact,
+                "deflection_rate": hub[2] / d[2],
+                "contact": centre + reach * d,
                 "pose": X,
+                "l": heading,
+                "t": lateral,
+                "vx": ca.dot(hub, heading),
+                "vy": ca.dot(hub, lateral),
+                "spin": -body_velocity[1],  # rolling forward turns the wheel about -y (y right, z down)
             }
         return out
 
-    def tyre_normal_forces(self, q: Any, v: Any) -> dict[str, Any]:
+    def kinematic_slips(self, contacts: dict[str, dict[str, Any]]) -> tuple[list[Any], list[Any]]:
+        """The steady-state slip ratios ``(spin R - vx) / |vx|`` and slip angles ``-atan(vy / |vx|)`` (the
+        paper model's signs), with ``|vx|`` kept above :data:`SLIP_SPEED_FLOOR`."""
+        kappa, alpha = [], []
+        for c in CORNERS:
+            k = contacts[c]
+            speed = smooth_max(ca.fabs(k["vx"]), SLIP_SPEED_FLOOR, 0.1)
+            kappa.append((k["spin"] * self.car.tyres[c].radius - k["vx"]) / speed)
+            alpha.append(-ca.atan(k["vy"] / speed))
+        return kappa, alpha
+
+    def tyre_normal_forces(self, q: Any, v: Any, contacts: dict | None = None) -> dict[str, Any]:
         """Radial tyre force per corner (N, positive pushing the wheel off the road)."""
         p = self.params
         out = {}
-        for c, contact in self.tyre_contacts(q, v).items():
+        for c, contact in (contacts or self.tyre_contacts(q, v)).items():
             delta = smooth_max(contact["deflection"], 0.0, LIFT_OFF_SMOOTH)
             on = delta / (delta + LIFT_OFF_SMOOTH)
             out[c] = p.tyre_vertical_stiffness * delta + on * p.tyre_vertical_damping * contact["deflection_rate"]
         return out
 
-    def external_forces(self, q: Any, v: Any) -> list[Any]:
-        """The tyres' spatial forces on the wheels (body coordinates), one entry per body."""
+    def external_forces(self, q: Any, v: Any, slips: Any = None) -> list[Any]:
+        """The tyres' spatial forces on the wheels (body coordinates; radial only without ``slips``, else with
+        the Tyre component's combined-slip forces at the transient slips) and the aero loads on the chassis."""
         f_ext: list[Any] = [None] * len(self.tree.links)
-        normal = self.tyre_normal_forces(q, v)
-        for c, contact in self.tyre_contacts(q, v).items():
-            X = contact["pose"]
+        contacts = self.tyre_contacts(q, v)
+        normal = self.tyre_normal_forces(q, v, contacts)
+        for i, c in enumerate(CORNERS):
+            contact = contacts[c]
             force = ca.vertcat(0, 0, -normal[c])  # up (z down)
+            if slips is not None:
+                kappa, alpha = slips
+                tyre = self.car.tyres[c].forces(kappa[i], alpha[i], -normal[c])
+                force = force + tyre.fx * contact["l"] + tyre.fy * contact["t"]
+            X = contact["pose"]
             f_ext[self.wheels[c]] = point_force(X, X.point(contact["contact"]), force)
+        if slips is not None and self.car.aero is not None:
+            f_ext[0] = self.aero_force(q, v)
         return f_ext
 
+    def chassis_posture(self, q: Any, v: Any) -> dict[str, Any]:
+        """Ride heights (P5; mean of P3, P4; m), roll (right side down positive), pitch (nose up positive,
+        rad), forward and lateral speed (m/s, chassis axes) and side-slip (rad) of the chassis."""
+        X = self.tree.placements(q)[0]
+        ch = self.car.chassis
+
+        def height(point: Any) -> Any:
+            return -X.inverse_point(ca.DM([point[0], point[1], -point[2]]))[2]
+
+        R = X.rotation
+        vel = self.tree.velocities(q, v)[0]
+        u, w = vel[3], vel[4]
+        return {
+            "front_ride_height": height(ch.p5),
+            "rear_ride_height": (height(ch.p3) + height(ch.p4)) / 2,
+            "roll": ca.asin(R[2, 1]),
+            "pitch": ca.asin(-R[2, 0]),
+            "u": u,
+            "v": w,
+            "sideslip": ca.atan(w / smooth_max(u, SLIP_SPEED_FLOOR, 0.1)),
+        }
+
+    def heading(self, q: Any) -> Any:
+        """The chassis yaw angle in the world (rad, about z down: positive turned right) and its position
+        ``(x, y)`` (m)."""
+        X = self.tree.placements(q)[0]
+        R = X.rotation
+        return ca.atan2(R[1, 0], R[0, 0]), X.r[0], X.r[1]
+
+    def aero_force(self, q: Any, v: Any) -> Any:
+        """The aero map's forces and moments (A7)-(A12) on the chassis at its dynamic ride heights, roll and
+        side-slip, applied at the road point below the full car's mass centre (where the paper's model sums
+        them, comments below)."""
+        post = self.chassis_posture(q, v)
+        loads = self.car.aero.loads(post["u"], post["front_ride_height"], post["rear_ride_height"], post["roll"],
+                                    post["sideslip"])  # fmt: skip
+        force = ca.vertcat(loads.f_ax, loads.f_ay, -loads.f_az)  # the paper's F_z = ... - F_az (z down)
+        # the paper's roll and pitch sums (44), (45) are the negatives of the moments about body x and y (an
+        # upward front load enters (45) as a_c F_z with F_z < 0), and the map's CM_x, CM_y follow them
+        # (racesim/aero/synthetic.py); its yaw sum (46) is the moment about z
+        moment = ca.vertcat(-loads.m_ax, -loads.m_ay, loads.m_az)
+        # the paper sums the aero forces with the tyre forces in F_x, F_y (41), (42), whose moments (44), (45)
+        # take them at the road (-h F_x, h F_y): the map's loads act at the road point below the mass centre
+        at = ca.DM([self.mass_centre[0], self.mass_centre[1], 0.0])
+        return ca.vertcat(moment + ca.cross(at, force), force)
+
+    def applied_torques(self, q: Any, v: Any, controls: Any) -> Any:
+        """Joint forces of the driver's controls ``(steering-wheel angle (rad), throttle 0-1, brake 0-1)``:
+        the steering servo on the knuckles, the power-limited drive shared by the rear wheels (the locked
+        differential is the element coupling their spins) and the brakes at the paper's balance."""
+        p, pt = self.params, self.car.powertrain.params
+        tree = self.tree
+        tau = [0] * tree.nv
+        steer = controls[0] / p.rack_ratio
+        for c in ("fr", "fl"):
+            knuckle = tree.links[tree.index(f"knuckle_{c}")]
+            angle, rate = q[knuckle.q_index.start], v[knuckle.v_index.start]
+            tau[knuckle.v_index.start] = STEER_SERVO[0] * (steer - angle) - STEER_SERVO[1] * rate
+        spin = {c: -tree.velocities(q, v)[self.wheels[c]][1] for c in CORNERS}
+        rear_spin = smooth_max((spin["rr"] + spin["rl"]) / 2, 1.0, 0.1)
+        drive = ca.fmin(controls[1] * pt.p_max / rear_spin, p.max_drive_torque)
+        brake = controls[2] * p.brake_torque_max
+        front_share = 1 - pt.brake_balance  # the paper's (55) read literally (MODEL_NOTES §3)
+        forward = {
+            "rr": drive / 2 - brake * (1 - front_share) / 2 * ca.tanh(spin["rr"] / 0.5),
+            "rl": drive / 2 - brake * (1 - front_share) / 2 * ca.tanh(spin["rl"] / 0.5),
+            "fr": -brake * front_share / 2 * ca.tanh(spin["fr"] / 0.5),
+            "fl": -brake * front_share / 2 * ca.tanh(spin["fl"] / 0.5),
+        }
+        for c in CORNERS:
+            tau[tree.links[self.wheels[c]].v_index.start] = -forward[c]  # a forward torque turns the wheel about -y
+        return ca.vertcat(*tau)
+
+    def rates(self, x: Any, controls: Any) -> Any:
+        """``dx/dt`` of the driving car: configuration rates, accelerations, transient slip rates
+        ``(|vx| / sigma) (slip_kinematic - slip)``."""
+        q, v, kappa, alpha = self.split(x)
+        contacts = self.tyre_contacts(q, v)
+        k_kin, a_kin = self.kinematic_slips(contacts)
+        p = self.params
+        slip_rates = []
+        for i, c in enumerate(CORNERS):
+            speed = smooth_max(ca.fabs(contacts[c]["vx"]), SLIP_SPEED_FLOOR, 0.1)
+            slip_rates.append(speed / p.relaxation_length_x * (k_kin[i] - kappa[i]))
+        for i, c in enumerate(CORNERS):
+            speed = smooth_max(ca.fabs(contacts[c]["vx"]), SLIP_SPEED_FLOOR, 0.1)
+            slip_rates.append(speed / p.relaxation_length_y * (a_kin[i] - alpha[i]))
+        f_ext = self.external_forces(q, v, (kappa, alpha))
+        acc = self.tree.dynamics(q, v, self.applied_torques(q, v, controls), f_ext)
+        return ca.vertcat(self.tree.configuration_rate(q, v), acc, *slip_rates)
+
     def accelerations(self, q: Any, v: Any, tau: Any) -> Any:
-        """Forward dynamics with the force elements, gravity and the tyres."""
+        """Forward dynamics with the force elements, gravity and the radial tyre forces only (a car on scale
+        pads: no horizontal tyre forces, no aero)."""
         return self.tree.dynamics(q, v, tau, self.external_forces(q, v))
+
+    def rolling_state(self, speed: float, rest: dict[str, Any] | None = None) -> np.ndarray:
+        """A state rolling straight ahead at ``speed`` (m/s) from the rest posture (``static_equilibrium``)."""
+        rest = rest or self.static_equilibrium()
+        q = np.asarray(self.configuration(rest["z"], rest["roll"], rest["pitch"], list(rest["travel"].values())))
+        v = np.zeros(self.tree.nv)
+        v[0] = speed
+        for c in CORNERS:
+            v[self.tree.links[self.wheels[c]].v_index.start] = -speed / float(self.car.tyres[c].radius)
+        return np.r_[q.ravel(), v, np.zeros(8)]
 
     # ------------------------------------------------------------------ statics
     def configuration(self, z: Any, roll: Any, pitch: Any, travels: Any) -> Any:
@@ -241,17 +392,20 @@ def build(car: Car, params: MultibodyCarData | None = None, *, driver: bool = Tr
         hub = f"carrier_{c}"
         if front:
             tree.add(Body(f"knuckle_{c}", KNUCKLE[0], inertia=KNUCKLE[1] * np.eye(3)), Revolute((0, 0, 1)), parent=hub)
-            tree.add_element(JointSpring(f"knuckle_{c}", STEER_SERVO[0]))
-            tree.add_element(JointDamper(f"knuckle_{c}", STEER_SERVO[1]))
             hub = f"knuckle_{c}"
-        wheels[c] = tree.add(Body(f"wheel_{c}", p.wheel_mass, inertia=wheel_I), Revolute((0, 1, 0)), parent=hub)
+        spin_I = wheel_I.copy()
+        if not front:  # the engine and driveline turn with the rear wheels (a locked differential): half of
+            # their inertia on each, as a disc on the wheel's axis (spin I/2, the other axes I/4 each)
+            spin_I = spin_I + np.diag([0.25, 0.5, 0.25]) * p.drivetrain_inertia
+        wheels[c] = tree.add(Body(f"wheel_{c}", p.wheel_mass, inertia=spin_I), Revolute((0, 1, 0)), parent=hub)
         preload = k[i] * (setup.X[i] + setup.p[i]) - unsprung[c] * g  # the sprung share of k (X + p) = M_c g
         tree.add_element(JointSpring(f"carrier_{c}", float(k[i]), preload=float(preload)))
         damping = p.damper_front if front else p.damper_rear
         if damping > 0:
             tree.add_element(JointDamper(f"carrier_{c}", damping))
+    tree.add_element(JointCoupling("wheel_rr", "wheel_rl", p.axle_torsional_stiffness, p.axle_torsional_damping))
     for axle, bar in (("f", p.anti_roll_bar_front), ("r", p.anti_roll_bar_rear)):
         if bar > 0:
             tree.add_element(AntiRollBar(f"carrier_{axle}l", f"carrier_{axle}r", bar))
     free_radius = {c: radius[c] + static_load[c] / p.tyre_vertical_stiffness for c in CORNERS}
-    return MultibodyCar(tree, car, p, driver, free_radius, wheels, carriers)
+    return MultibodyCar(tree, car, p, driver, free_radius, wheels, carriers, tuple(float(v) for v in r_cg))

@@ -4,7 +4,7 @@ An element adds joint forces ``tau`` (one per velocity coordinate, N or N m) and
 forces (one per body, body coordinates at the body origin) at a state ``(q, v)``; a conservative one
 also has a potential energy (J), so a tree of conservative elements keeps its total energy
 (``tests/multibody/test_conservation.py``). Elements act on a one-coordinate joint (``JointSpring``,
-``JointDamper``, ``BumpStop``, ``AntiRollBar``) or between points of two bodies (``PointSpring``,
+``JointDamper``, ``BumpStop``, ``JointCoupling``, ``AntiRollBar``) or between points of two bodies (``PointSpring``,
 ``PointDamper``). All CasADi expressions; a characteristic may be a :class:`~racesim.multibody.curves.Curve`.
 """
 
@@ -112,23 +112,35 @@ class BumpStop(ForceElement):
         return energy
 
 
-class AntiRollBar(ForceElement):
-    """A bar resisting the difference of two joint coordinates (left and right travels):
-    ``tau_left = -k (q_l - q_r)``, ``tau_right = +k (q_l - q_r)``, ``k`` in N/m of travel difference."""
+class JointCoupling(ForceElement):
+    """A spring and damper on the difference of two joint coordinates ``a`` and ``b``:
+    ``tau_a = -(k (q_a - q_b) + c (qd_a - qd_b))``, ``tau_b = -tau_a`` (a shaft's torsional compliance
+    between two spins, N m/rad and N m s/rad; a bar between two travels, N/m)."""
 
-    def __init__(self, left: str | int, right: str | int, stiffness: float) -> None:
-        self.left, self.right, self.k = left, right, float(stiffness)
+    def __init__(self, a: str | int, b: str | int, stiffness: float, damping: float = 0.0) -> None:
+        self.a, self.b, self.k, self.c = a, b, float(stiffness), float(damping)
+        self.conservative = self.c == 0
 
     def forces(self, tree, q, v, poses, velocities):
-        il, xl = _coordinate(tree, self.left, q, velocity=False)
-        ir, xr = _coordinate(tree, self.right, q, velocity=False)
-        f = self.k * (xl - xr)
-        return _joint_tau(tree, il, -f) + _joint_tau(tree, ir, f), []
+        ia, xa = _coordinate(tree, self.a, q, velocity=False)
+        ib, xb = _coordinate(tree, self.b, q, velocity=False)
+        _, ra = _coordinate(tree, self.a, v, velocity=True)
+        _, rb = _coordinate(tree, self.b, v, velocity=True)
+        f = self.k * (xa - xb) + self.c * (ra - rb)
+        return _joint_tau(tree, ia, -f) + _joint_tau(tree, ib, f), []
 
     def potential(self, tree, q, poses):
-        _, xl = _coordinate(tree, self.left, q, velocity=False)
-        _, xr = _coordinate(tree, self.right, q, velocity=False)
-        return self.k * (xl - xr) ** 2 / 2
+        _, xa = _coordinate(tree, self.a, q, velocity=False)
+        _, xb = _coordinate(tree, self.b, q, velocity=False)
+        return self.k * (xa - xb) ** 2 / 2
+
+
+class AntiRollBar(JointCoupling):
+    """A bar resisting the difference of two travels (left and right): ``tau_left = -k (q_l - q_r)``,
+    ``tau_right = +k (q_l - q_r)``, ``k`` in N/m of travel difference."""
+
+    def __init__(self, left: str | int, right: str | int, stiffness: float) -> None:
+        super().__init__(left, right, stiffness)
 
 
 class _PointPair(ForceElement):

@@ -101,3 +101,135 @@ def test_the_shipped_multibody_file_holds_the_defaults_and_a_car_can_name_it(car
     assert named.multibody == data and named.parameters() == car.parameters()
     with pytest.raises(ConfigError, match=r"multibody\.wheel_mass"):
         car_from_mapping({**car.to_mapping(), "multibody": {"wheel_mass": -1.0}}, file=str(path))
+
+
+def _straight_line_driver(mb):
+    """Steering that holds the car on the x axis (the asymmetric car turns left with the wheel straight)."""
+    nq = mb.tree.nq
+
+    def controls(x, throttle, brake):
+        q, v = x[:nq], x[nq : nq + mb.tree.nv]
+        psi, _, y = mb.heading(q)
+        steer = -(0.5 * psi + 0.01 * y + 0.05 * v[5])
+        return ca.vertcat(steer * mb.params.rack_ratio, throttle, brake)
+
+    return controls
+
+
+def _top_speed(car, data) -> tuple[float, float]:
+    """Full throttle on a flat straight from 85 m/s for 45 s: the final speed (m/s) and rear ride height (m)."""
+    mb = build(car, data)
+    controls = _straight_line_driver(mb)
+    step = rk4_step(mb.tree, lambda x: mb.rates(x, controls(x, 1.0, 0.0)), 1e-3, n_extra=mb.n_slips)
+    x = mb.rolling_state(85.0)  # from the rest posture: a start near top speed slams the car down
+    chunk = step.mapaccum("chunk", 1000)
+    speeds = []
+    for _ in range(45):
+        x = np.asarray(chunk(x)[:, -1]).ravel()
+        speeds.append(float(mb.chassis_posture(x[: mb.tree.nq], x[mb.tree.nq : mb.tree.nq + mb.tree.nv])["u"]))
+    assert np.all(np.isfinite(x)) and abs(x[1]) < 0.5  # on the line
+    assert abs(speeds[-1] - speeds[-2]) < 0.05  # settled: under 0.05 m/s per second
+    post = mb.chassis_posture(x[: mb.tree.nq], x[mb.tree.nq : mb.tree.nq + mb.tree.nv])
+    return speeds[-1], float(post["rear_ride_height"])
+
+
+def test_at_full_throttle_it_reaches_the_paper_models_top_speed(car) -> None:
+    """On a flat straight the drag-limited top speed of the multibody car (dynamic ride heights into the aero
+    map, slipping tyres, a compliant locked axle) tends to the paper model's steady top speed as its tyres
+    stiffen toward the paper's rigid ones (1 %; 0.46 % measured at 100 times the Cup tyre's stiffness). On
+    Cup tyres the car sits lower at the rear under its downforce, where the map gives less drag: faster."""
+    from racesim.model import CarOnTrack
+    from racesim.qss.envelope import SteadyStates
+    from tests.model.test_car_on_track import ring
+
+    paper = SteadyStates(CarOnTrack(car, ring(50_000.0, 0.0, n=16)), np.array([100.0])).apex_speed()["speed"][0]
+    stiff, stiff_rear = _top_speed(car, attrs.evolve(MultibodyCarData(), tyre_vertical_stiffness=3.5e7))
+    assert stiff == pytest.approx(paper, rel=1e-2)
+    cup, cup_rear = _top_speed(car, MultibodyCarData())
+    assert cup > stiff and cup_rear < stiff_rear - 5e-3
+
+
+RING_RADIUS, RING_SPEED = 250.0, 45.0
+
+
+def _paper_ring_trim(car) -> dict[str, float]:
+    """The paper model driven round a flat 250 m ring at 45 m/s until steady (path-following driver)."""
+    from racesim.drivers.path_following import PathFollowing, PathFollowingParams
+    from racesim.model import CarOnTrack
+    from racesim.sim.options import SimulationOptions
+    from racesim.sim.simulator import Simulator
+    from tests.model.test_car_on_track import ring
+
+    model = CarOnTrack(car, ring(RING_RADIUS, 0.0))
+    options = SimulationOptions(jit=False, progress_interval=0.0, start_speed=RING_SPEED, laps=0, max_time=12.0)
+    res = Simulator(model, PathFollowing(PathFollowingParams(speed=RING_SPEED)), options).run()
+    last = {c: float(res.column(c)[-1]) for c in ("u", "v", "delta", "omega_z", *(f"fz_{k}" for k in CORNERS))}
+    assert np.ptp(res.column("delta")[-100:]) < 1e-3 * abs(res.column("delta")[-1])  # steady to 0.1 %
+    return {"steer": last["delta"], "sideslip": np.arctan2(last["v"], last["u"]), "omega_z": last["omega_z"],
+            **{c: -last[f"fz_{c}"] for c in CORNERS}}  # fmt: skip
+
+
+def _multibody_ring_trim(car, data) -> dict[str, float]:
+    """The multibody car driven round the same circle (centre at y = -R: a left turn) by a steering loop on the
+    radius error, its integral, the heading and the yaw rate, and a speed loop; means over the last 4 of 20 s."""
+    mb = build(car, data)
+    nq, nv = mb.tree.nq, mb.tree.nv
+    R, V = RING_RADIUS, RING_SPEED
+
+    def rate(x):
+        q, v = x[:nq], x[nq : nq + nv]
+        psi, px, py = mb.heading(q)
+        radius_error = ca.sqrt(px * px + (py + R) ** 2) - R
+        heading_error = ca.atan2(ca.sin(psi - ca.atan2(-px, py + R)), ca.cos(psi - ca.atan2(-px, py + R)))
+        u = mb.chassis_posture(q, v)["u"]
+        steer = -(0.02 * radius_error + 0.004 * x[-2] + 0.3 * heading_error + 0.05 * (v[5] + V / R))
+        pedal = 0.5 * (V - u) + 0.2 * x[-1]
+        controls = ca.vertcat(
+            steer * mb.params.rack_ratio, ca.fmin(ca.fmax(pedal, 0), 1), ca.fmin(ca.fmax(-pedal, 0), 1)
+        )
+        return ca.vertcat(mb.rates(x[: nq + nv + mb.n_slips], controls), radius_error, V - u)
+
+    step = rk4_step(mb.tree, rate, 1e-3, n_extra=mb.n_slips + 2)
+    chunk = step.mapaccum("chunk", 100)
+    x = np.r_[mb.rolling_state(V), 0.0, 0.0]
+    knuckle = mb.tree.links[mb.tree.index("knuckle_fr")].q_index.start
+    samples = []
+    for k in range(200):
+        x = np.asarray(chunk(x)[:, -1]).ravel()
+        if k >= 160:
+            q, v = x[:nq], x[nq : nq + nv]
+            post = mb.chassis_posture(q, v)
+            loads = mb.tyre_normal_forces(q, v)
+            beta = np.arctan2(float(post["v"]) + v[5] * mb.mass_centre[0], float(post["u"]))  # at the mass centre
+            samples.append([q[knuckle], beta, v[5], *(float(loads[c]) for c in CORNERS)])
+    mean = np.mean(samples, axis=0)
+    spins = {c: float(mb.tyre_contacts(x[:nq], x[nq : nq + nv])[c]["spin"]) for c in CORNERS}
+    return {"steer": mean[0], "sideslip": mean[1], "omega_z": mean[2], **dict(zip(CORNERS, mean[3:])), "spins": spins}
+
+
+def _transfers(trim, car) -> tuple[float, float, float]:
+    """Front and rear lateral load transfer (N, right minus left) and their roll moment (N m)."""
+    front, rear = trim["fr"] - trim["fl"], trim["rr"] - trim["rl"]
+    return front, rear, front * car.chassis.w_f + rear * car.chassis.w_r
+
+
+def test_steady_cornering_agrees_with_the_paper_model_where_their_physics_do(car) -> None:
+    """On a flat 250 m ring at 45 m/s (0.83 g): with tyres ten times stiffer, wheels of almost no inertia and no
+    kinematic track change or camber gain, the multibody car's steer, side-slip and axle load transfers are the
+    paper model's trim within 3 %. Given the Cup wheels' spin inertia, the spinning wheels' gyroscopic moment
+    ``sum I Omega |omega_z|`` (the paper neglects wheel inertia) adds roll moment: the transfer moment grows
+    by that gyroscopic moment within 15 %."""
+    paper = _paper_ring_trim(car)
+    rigid = attrs.evolve(
+        MultibodyCarData(), tyre_vertical_stiffness=3.5e6, wheel_spin_inertia=0.05, drivetrain_inertia=0.0,
+        track_change_front=0.0, track_change_rear=0.0, camber_gain_front=0.0, camber_gain_rear=0.0,
+    )  # fmt: skip
+    close = _multibody_ring_trim(car, rigid)
+    assert close["steer"] == pytest.approx(paper["steer"], rel=3e-2)
+    assert close["sideslip"] == pytest.approx(paper["sideslip"], rel=3e-2)
+    for ours, theirs in zip(_transfers(close, car), _transfers(paper, car)):
+        assert ours == pytest.approx(theirs, rel=3e-2)
+    spinning = _multibody_ring_trim(car, attrs.evolve(rigid, wheel_spin_inertia=2.1))
+    gyroscopic = 2.1 * sum(abs(w) for w in spinning["spins"].values()) * abs(spinning["omega_z"])
+    extra = _transfers(spinning, car)[2] - _transfers(close, car)[2]
+    assert extra == pytest.approx(gyroscopic, rel=0.15)
