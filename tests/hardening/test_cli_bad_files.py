@@ -182,3 +182,30 @@ def test_other_commands_with_bad_files(tmp_path, capsys, command, bad):
     out = tmp_path / "out"
     rc = main(NEW_COMMANDS[command](path, out))
     _check_one_line(rc, capsys.readouterr().err)
+
+
+@pytest.mark.parametrize(
+    ("entry", "named"),
+    [
+        ("wheel_mass: -1.0\n", "multibody.yaml"),  # a value out of range in the car's multibody file
+        ("wheel_mass: 31.0\nwheel_mas: 2\n", "multibody.yaml"),  # an unknown key
+        (None, "car.yaml: key 'multibody'"),  # the file the car names is not there: the car's key is named
+    ],
+)
+def test_a_bad_multibody_file_behind_a_car(tmp_path, capsys, entry, named):
+    """The car's ``multibody:`` file: one line naming that file and the key (or, when it is missing, the car's
+    ``multibody`` key), exit 2."""
+    import yaml
+
+    data = yaml.safe_load(CAR.read_text())
+    if entry is None:
+        data["multibody"] = str(tmp_path / "missing_multibody.yaml")
+    else:
+        (tmp_path / "multibody.yaml").write_text("schema_version: 1\n" + entry)
+        data["multibody"] = "multibody.yaml"
+    car = tmp_path / "car.yaml"
+    car.write_text(yaml.safe_dump(data))
+    rc = main(["check", str(car)])
+    err = capsys.readouterr().err
+    _check_one_line(rc, err)
+    assert named in err and ("wheel_mas" in err or entry is None)
