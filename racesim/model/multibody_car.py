@@ -1,4 +1,5 @@
-"""The multibody car (issue [L], in progress): the paper's car as a tree of rigid bodies on a flat road.
+"""The multibody car (issue [L], in progress): the paper's car as a tree of rigid bodies on a road (the plane
+z = 0, or a Surface through :mod:`racesim.model.multibody_road`).
 
 Built from the same car file as the paper's model (:class:`racesim.car.Car`: Table A2 chassis, the
 corner springs and their Appendix 5 preloads, the tyres' radii) plus the data the paper does not give
@@ -32,8 +33,8 @@ Force elements
 
 State ``x = (q, v, kappa_c, alpha_c)``; controls ``(steering-wheel angle, throttle 0-1, brake 0-1)``;
 :meth:`MultibodyCar.rates` gives ``dx/dt``. docs/model.md §7.2 lists the checks against the paper's
-model and what is not built yet (road contact on a curved or cambered surface, the issue's drivers
-and command, the MF 6.1 tyre, the recording).
+model and what is not built yet (the issue's drivers and command, the Darlington lap, the MF 6.1 tyre,
+the recording).
 """
 
 from __future__ import annotations
@@ -96,30 +97,44 @@ class MultibodyCar:
         return x[:nq], x[nq : nq + nv], x[nq + nv : nq + nv + 4], x[nq + nv + 4 : nq + nv + 8]
 
     # ------------------------------------------------------------------ tyres
-    def tyre_contacts(self, q: Any, v: Any) -> dict[str, dict[str, Any]]:
-        """Per corner on the flat road z = 0: ``deflection`` (m) and its rate (m/s), the ``contact`` point
-        (world, m), the wheel's ``pose``, its heading ``l`` and lateral ``t`` directions in the road plane
-        (world), the hub's speeds ``vx``, ``vy`` along them (m/s) and the forward ``spin`` rate (rad/s)."""
+    def wheel_centres(self, q: Any) -> dict[str, Any]:
+        """Each wheel's centre (world, m)."""
+        poses = self.tree.placements(q)
+        return {c: poses[self.wheels[c]].r for c in CORNERS}
+
+    def tyre_contacts(self, q: Any, v: Any, road: dict[str, Any] | None = None) -> dict[str, dict[str, Any]]:
+        """Per corner: ``deflection`` (m) and its rate (m/s), the ``contact`` point (world, m), the wheel's
+        ``pose``, its heading ``l`` and lateral ``t`` directions in the road plane (world), the hub's speeds
+        ``vx``, ``vy`` along them (m/s) and the forward ``spin`` rate (rad/s).
+
+        ``road`` gives per corner the road's tangent plane under the wheel (``point``, downward ``normal``;
+        :class:`racesim.model.multibody_road.SurfaceRoad`); without it the road is the plane z = 0."""
         poses, velocities = self.tree.placements(q), self.tree.velocities(q, v)
         out = {}
         down = ca.DM([0.0, 0.0, 1.0])
         for c in CORNERS:
             X = poses[self.wheels[c]]
             centre = X.r
+            if road is None:
+                point, normal = ca.vertcat(centre[0], centre[1], 0), down
+            else:
+                point, normal = road[c]["point"], road[c]["normal"]
             axis = X.rotation[:, 1]
-            d = down - ca.dot(down, axis) * axis
+            d = normal - ca.dot(normal, axis) * axis
             d = d / ca.sqrt(ca.dot(d, d))
-            reach = -centre[2] / d[2]  # from the centre along d to the road z = 0
+            along = ca.dot(d, normal)
+            reach = ca.dot(point - centre, normal) / along  # from the centre along d to the road plane
             body_velocity = velocities[self.wheels[c]]
             hub = ca.mtimes(X.rotation, body_velocity[3:])  # the centre's velocity, world
-            heading = ca.cross(axis, down)
+            heading = ca.cross(axis, normal)
             heading = heading / ca.sqrt(ca.dot(heading, heading))
-            lateral = ca.cross(down, heading)
+            lateral = ca.cross(normal, heading)
             out[c] = {
                 "deflection": self.free_radius[c] - reach,
-                "deflection_rate": hub[2] / d[2],
+                "deflection_rate": ca.dot(hub, normal) / along,
                 "contact": centre + reach * d,
                 "pose": X,
+                "normal": normal,
                 "l": heading,
                 "t": lateral,
                 "vx": ca.dot(hub, heading),
@@ -149,15 +164,15 @@ class MultibodyCar:
             out[c] = p.tyre_vertical_stiffness * delta + on * p.tyre_vertical_damping * contact["deflection_rate"]
         return out
 
-    def external_forces(self, q: Any, v: Any, slips: Any = None) -> list[Any]:
+    def external_forces(self, q: Any, v: Any, slips: Any = None, road: dict[str, Any] | None = None) -> list[Any]:
         """The tyres' spatial forces on the wheels (body coordinates; radial only without ``slips``, else with
         the Tyre component's combined-slip forces at the transient slips) and the aero loads on the chassis."""
         f_ext: list[Any] = [None] * len(self.tree.links)
-        contacts = self.tyre_contacts(q, v)
+        contacts = self.tyre_contacts(q, v, road)
         normal = self.tyre_normal_forces(q, v, contacts)
         for i, c in enumerate(CORNERS):
             contact = contacts[c]
-            force = ca.vertcat(0, 0, -normal[c])  # up (z down)
+            force = -normal[c] * contact["normal"]  # off the road (the normal points down)
             if slips is not None:
                 kappa, alpha = slips
                 tyre = self.car.tyres[c].forces(kappa[i], alpha[i], -normal[c])
@@ -165,17 +180,20 @@ class MultibodyCar:
             X = contact["pose"]
             f_ext[self.wheels[c]] = point_force(X, X.point(contact["contact"]), force)
         if slips is not None and self.car.aero is not None:
-            f_ext[0] = self.aero_force(q, v)
+            plane = None if road is None else (road["chassis"]["point"], road["chassis"]["normal"])
+            f_ext[0] = self.aero_force(q, v, plane)
         return f_ext
 
-    def chassis_posture(self, q: Any, v: Any) -> dict[str, Any]:
-        """Ride heights (P5; mean of P3, P4; m), roll (right side down positive), pitch (nose up positive,
-        rad), forward and lateral speed (m/s, chassis axes) and side-slip (rad) of the chassis."""
+    def chassis_posture(self, q: Any, v: Any, plane: tuple[Any, Any] | None = None) -> dict[str, Any]:
+        """Ride heights (P5; mean of P3, P4; m) above the road plane ``plane = (point, downward normal)``
+        under the chassis (default z = 0), roll (right side down positive) and pitch (nose up positive, rad)
+        relative to it, forward and lateral speed (m/s, chassis axes) and side-slip (rad) of the chassis."""
         X = self.tree.placements(q)[0]
         ch = self.car.chassis
+        point, normal = plane if plane is not None else (ca.DM.zeros(3), ca.DM([0.0, 0.0, 1.0]))
 
-        def height(point: Any) -> Any:
-            return -X.inverse_point(ca.DM([point[0], point[1], -point[2]]))[2]
+        def height(p: Any) -> Any:
+            return ca.dot(point - X.inverse_point(ca.DM([p[0], p[1], -p[2]])), normal)
 
         R = X.rotation
         vel = self.tree.velocities(q, v)[0]
@@ -183,8 +201,8 @@ class MultibodyCar:
         return {
             "front_ride_height": height(ch.p5),
             "rear_ride_height": (height(ch.p3) + height(ch.p4)) / 2,
-            "roll": ca.asin(R[2, 1]),
-            "pitch": ca.asin(-R[2, 0]),
+            "roll": ca.asin(ca.dot(R[:, 1], normal)),
+            "pitch": ca.asin(-ca.dot(R[:, 0], normal)),
             "u": u,
             "v": w,
             "sideslip": ca.atan(w / smooth_max(u, SLIP_SPEED_FLOOR, 0.1)),
@@ -197,11 +215,11 @@ class MultibodyCar:
         R = X.rotation
         return ca.atan2(R[1, 0], R[0, 0]), X.r[0], X.r[1]
 
-    def aero_force(self, q: Any, v: Any) -> Any:
+    def aero_force(self, q: Any, v: Any, plane: tuple[Any, Any] | None = None) -> Any:
         """The aero map's forces and moments (A7)-(A12) on the chassis at its dynamic ride heights, roll and
         side-slip, applied at the road point below the full car's mass centre (where the paper's model sums
         them, comments below)."""
-        post = self.chassis_posture(q, v)
+        post = self.chassis_posture(q, v, plane)
         loads = self.car.aero.loads(post["u"], post["front_ride_height"], post["rear_ride_height"], post["roll"],
                                     post["sideslip"])  # fmt: skip
         force = ca.vertcat(loads.f_ax, loads.f_ay, -loads.f_az)  # the paper's F_z = ... - F_az (z down)
@@ -241,11 +259,11 @@ class MultibodyCar:
             tau[tree.links[self.wheels[c]].v_index.start] = -forward[c]  # a forward torque turns the wheel about -y
         return ca.vertcat(*tau)
 
-    def rates(self, x: Any, controls: Any) -> Any:
+    def rates(self, x: Any, controls: Any, road: dict[str, Any] | None = None) -> Any:
         """``dx/dt`` of the driving car: configuration rates, accelerations, transient slip rates
-        ``(|vx| / sigma) (slip_kinematic - slip)``."""
+        ``(|vx| / sigma) (slip_kinematic - slip)``; ``road`` as :meth:`tyre_contacts` takes it."""
         q, v, kappa, alpha = self.split(x)
-        contacts = self.tyre_contacts(q, v)
+        contacts = self.tyre_contacts(q, v, road)
         k_kin, a_kin = self.kinematic_slips(contacts)
         p = self.params
         slip_rates = []
@@ -255,7 +273,7 @@ class MultibodyCar:
         for i, c in enumerate(CORNERS):
             speed = smooth_max(ca.fabs(contacts[c]["vx"]), SLIP_SPEED_FLOOR, 0.1)
             slip_rates.append(speed / p.relaxation_length_y * (a_kin[i] - alpha[i]))
-        f_ext = self.external_forces(q, v, (kappa, alpha))
+        f_ext = self.external_forces(q, v, (kappa, alpha), road)
         acc = self.tree.dynamics(q, v, self.applied_torques(q, v, controls), f_ext)
         return ca.vertcat(self.tree.configuration_rate(q, v), acc, *slip_rates)
 

@@ -233,3 +233,68 @@ def test_steady_cornering_agrees_with_the_paper_model_where_their_physics_do(car
     gyroscopic = 2.1 * sum(abs(w) for w in spinning["spins"].values()) * abs(spinning["omega_z"])
     extra = _transfers(spinning, car)[2] - _transfers(close, car)[2]
     assert extra == pytest.approx(gyroscopic, rel=0.15)
+
+
+def test_on_a_banked_ring_the_road_contact_finds_the_paper_models_steady_corner(car) -> None:
+    """The car on the 3D road (each wheel's own ``s``, ``n`` and normal on a Surface): round the 250 m ring
+    banked 24 deg (Darlington's turns) at 60 m/s, with the reduced data of the flat-ring test, its steer,
+    side-slip, yaw rate, front load transfer and total load are the paper model's within 3 % (about 2 %
+    measured). The rear transfer is 9.5 % below the paper's (docs/model.md §7.2: not explained yet)."""
+    import math
+
+    from racesim.drivers.path_following import PathFollowing, PathFollowingParams
+    from racesim.model import CarOnTrack
+    from racesim.model.multibody_road import SurfaceRoad, rate_function, state_on_road, tyre_loads
+    from racesim.sim.options import SimulationOptions
+    from racesim.sim.simulator import Simulator
+    from tests.model.test_car_on_track import ring
+
+    surface, V = ring(RING_RADIUS, math.radians(24.0)), 60.0
+    options = SimulationOptions(jit=False, progress_interval=0.0, start_speed=V, laps=0, max_time=12.0)
+    res = Simulator(CarOnTrack(car, surface), PathFollowing(PathFollowingParams(speed=V)), options).run()
+    paper = {c: float(res.column(c)[-1]) for c in ("u", "v", "delta", "omega_z", *(f"fz_{k}" for k in CORNERS))}
+
+    data = attrs.evolve(
+        MultibodyCarData(), tyre_vertical_stiffness=3.5e6, wheel_spin_inertia=0.05, drivetrain_inertia=0.0,
+        track_change_front=0.0, track_change_rear=0.0, camber_gain_front=0.0, camber_gain_rear=0.0,
+    )  # fmt: skip
+    mb = build(car, data)
+    road = SurfaceRoad(surface)
+    f = rate_function(mb, road)
+    nq, nv = mb.tree.nq, mb.tree.nv
+    n_state = nq + nv + mb.n_slips
+    X = ca.MX.sym("x", n_state + 3)  # the car, s_car, and two integrators of the driver
+    q_sx = ca.SX.sym("q", nq)
+    frame = ca.Function("frame", [q_sx], [mb.tree.placements(q_sx)[0].rotation, mb.tree.placements(q_sx)[0].r])
+    R, origin = frame(X[:nq])
+    under = road.under(origin, X[n_state])
+    lateral = ca.cross(under["normal"], under["tangent"])
+    heading_error = ca.atan2(ca.dot(R[:, 0], lateral), ca.dot(R[:, 0], under["tangent"]))
+    wz_ref = paper["omega_z"]  # feed-forward of the yaw rate: the steady state itself is free
+    steer = -(0.02 * under["n"] + 0.004 * X[-2] + 0.3 * heading_error + 0.05 * (X[nq + 5] - wz_ref))
+    pedal = 0.5 * (V - X[nq]) + 0.2 * X[-1]
+    U = ca.vertcat(steer * mb.params.rack_ratio, ca.fmin(ca.fmax(pedal, 0), 1), ca.fmin(ca.fmax(-pedal, 0), 1))
+    closed = ca.Function("closed", [X], [ca.vertcat(f(X[: n_state + 1], U), under["n"], V - X[nq])])
+    h = 1e-3
+    k1 = closed(X)
+    k2 = closed(X + h / 2 * k1)
+    k3 = closed(X + h / 2 * k2)
+    k4 = closed(X + h * k3)
+    xn = X + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    normalise = ca.Function("normalise", [q_sx], [mb.tree.normalise(q_sx)])
+    step = ca.Function("step", [X], [ca.vertcat(normalise(xn[:nq]), xn[nq:])])
+    chunk = step.mapaccum("chunk", 1000)
+    x = np.r_[state_on_road(mb, road, 0.0, 0.0, V, wz_ref), 0.0, 0.0]
+    for _ in range(10):
+        x = np.asarray(chunk(x)[:, -1]).ravel()
+    q, v = x[:nq], x[nq : nq + nv]
+    assert abs(float(ca.DM(road.under(ca.DM(x[:3]), x[n_state])["n"]))) < 0.1  # on the line
+    knuckle = mb.tree.links[mb.tree.index("knuckle_fr")].q_index.start
+    assert q[knuckle] == pytest.approx(paper["delta"], rel=3e-2)
+    beta = np.arctan2(v[1] + v[5] * mb.mass_centre[0], v[0])
+    assert beta == pytest.approx(np.arctan2(paper["v"], paper["u"]), rel=3e-2)
+    assert v[5] == pytest.approx(paper["omega_z"], rel=3e-2)
+    loads = tyre_loads(mb, road, x[: n_state + 1])
+    paper_loads = {c: -paper[f"fz_{c}"] for c in CORNERS}
+    assert sum(loads.values()) == pytest.approx(sum(paper_loads.values()), rel=3e-2)
+    assert loads["fr"] - loads["fl"] == pytest.approx(paper_loads["fr"] - paper_loads["fl"], rel=3e-2)

@@ -1,0 +1,181 @@
+"""The 3D road under each wheel of the multibody car: a Surface's centre line, frame and camber as CasADi
+MX expressions, and the projection of a wheel centre onto it (issue [L]).
+
+For a road surface (:class:`racesim.surfaces.road.RoadSurface`: a flat ribbon or variable camber) with
+centre line ``x_C(s)``, Darboux frame ``R(s) = Rz(theta) Ry(mu) Rx(phi)`` (columns ``t, n, m``; inertial
+axes, z down) and camber height ``m(s, n) = n^2 (a2 + n (a3 + n a4))`` (eq. 40), a wheel centre ``p``
+has its own ``s`` (where ``(p - x_C(s)) . t(s) = 0``: three Newton steps from a guess, the car's own
+``s``; each step divides by ``1`` where the exact slope is ``1 - (p - x_C) . t'``, within 2 % for a wheel
+near the road on Darlington's 180 m turns) and ``n = (p - x_C) . n``. The road there is the tangent
+plane through ``x_P(s, n) = x_C + n n + m m`` with the downward normal ``e_m`` of ``d_s x_P x d_n x_P``
+(the ``s``-derivative of the camber height left out: it changes with ``s`` over tens of metres).
+
+``x_C(s)`` is a cubic B-spline through the centre line sampled every :data:`POSITION_STEP` m (the
+surface integrates its tangent numerically; the spline reproduces it to about 1e-6 m).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from racesim.chassis import CORNERS
+
+#: spacing of the centre-line samples of the symbolic ``x_C(s)``, m
+POSITION_STEP = 1.0
+#: Newton steps of the projection of a wheel centre onto the centre line
+PROJECTION_STEPS = 3
+
+
+def _rotation(theta: Any, mu: Any, phi: Any) -> Any:
+    ct, st, cm, sm, cp, sp = ca.cos(theta), ca.sin(theta), ca.cos(mu), ca.sin(mu), ca.cos(phi), ca.sin(phi)
+    Rz = ca.vertcat(ca.horzcat(ct, -st, 0), ca.horzcat(st, ct, 0), ca.horzcat(0, 0, 1))
+    Ry = ca.vertcat(ca.horzcat(cm, 0, sm), ca.horzcat(0, 1, 0), ca.horzcat(-sm, 0, cm))
+    Rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, cp, -sp), ca.horzcat(0, sp, cp))
+    return ca.mtimes(Rz, ca.mtimes(Ry, Rx))
+
+
+class SurfaceRoad:
+    """The road of a :class:`~racesim.surfaces.road.RoadSurface` for the multibody car (module docstring)."""
+
+    def __init__(self, surface: Any) -> None:
+        if not hasattr(surface, "centre"):
+            raise ValueError(f"{type(surface).__name__}: the multibody car needs a road surface with a centre line")
+        self.surface = surface
+        centre = surface.centre
+        self.length = float(centre.length)
+        n = max(int(np.ceil(self.length / POSITION_STEP)), 8)
+        grid = np.linspace(0.0, self.length, n + 1)
+        points = centre.position(grid[:-1])
+        points = np.vstack([points, points[0]])  # closed: x_C(L) = x_C(0)
+        self._position = ca.interpolant("centre_position", "bspline", [grid], points.T.ravel(order="F"))
+        s = ca.MX.sym("s")
+        sw = s - self.length * ca.floor(s / self.length)
+        E = centre.spline.symbolic(sw)
+        theta = E[0] + centre.rate * sw
+        R = _rotation(theta, E[1], E[2])
+        self._frame = ca.Function("road_frame", [s], [ca.reshape(self._position(sw), 3, 1), R, E[5:8]])
+
+    def under(self, p: Any, s_guess: Any) -> dict[str, Any]:
+        """The road under the point ``p`` (3, inertial, m): its ``s``, ``n`` (m), the road point (3) and the
+        downward unit normal (3); MX."""
+        s = s_guess
+        for _ in range(PROJECTION_STEPS):
+            x_c, R, _ = self._frame(s)
+            s = s + ca.dot(p - x_c, R[:, 0])
+        x_c, R, a = self._frame(s)
+        t, nn, m = R[:, 0], R[:, 1], R[:, 2]
+        n = ca.dot(p - x_c, nn)
+        height = n * n * (a[0] + n * (a[1] + n * a[2]))
+        slope = n * (2 * a[0] + n * (3 * a[1] + 4 * n * a[2]))  # dm/dn
+        normal = m - slope * nn
+        normal = normal / ca.sqrt(ca.dot(normal, normal))
+        return {"s": s, "n": n, "point": x_c + n * nn + height * m, "normal": normal, "tangent": t}
+
+    def pose(self, s: float, n: float) -> tuple[np.ndarray, np.ndarray]:
+        """The road point (3, m) and frame (3x3, columns t, n, normal) at numeric ``(s, n)``: a start pose."""
+        x_c, R, a = (np.asarray(v, dtype=float) for v in self._frame(s))
+        a = a.ravel()
+        height = n * n * (a[0] + n * (a[1] + n * a[2]))
+        slope = n * (2 * a[0] + n * (3 * a[1] + 4 * n * a[2]))
+        normal = R[:, 2] - slope * R[:, 1]
+        normal /= np.linalg.norm(normal)
+        lateral = np.cross(normal, R[:, 0])
+        lateral /= np.linalg.norm(lateral)
+        return x_c.ravel() + n * R[:, 1] + height * R[:, 2], np.column_stack(
+            [np.cross(lateral, normal), lateral, normal]
+        )
+
+
+def rate_function(car: Any, road: SurfaceRoad) -> ca.Function:
+    """``(x, u) -> dx/dt`` (MX) of the multibody car ``car`` (:class:`racesim.model.multibody_car.MultibodyCar`)
+    on ``road``: ``x`` is the car's state followed by ``s_car`` (m), the centre-line distance of the chassis
+    origin, the guess from which each wheel's ``s`` is found; it moves at the chassis' speed along the road's
+    tangent and relaxes (10 1/s) onto the chassis' projected ``s``. ``u`` is (steering-wheel angle, throttle,
+    brake)."""
+    tree = car.tree
+    assert tuple(CORNERS) == CORNER_ORDER
+    n_state = tree.nq + tree.nv + car.n_slips
+    q = ca.SX.sym("q", tree.nq)
+    centres = car.wheel_centres(q)
+    chassis_origin = tree.placements(q)[0].r
+    points_fn = ca.Function("wheel_points", [q], [ca.horzcat(*[centres[c] for c in CORNER_ORDER]), chassis_origin])
+    x = ca.SX.sym("x", n_state)
+    u = ca.SX.sym("u", 3)
+    P = ca.SX.sym("road_points", 3, 5)
+    N = ca.SX.sym("road_normals", 3, 5)
+    plane = {c: {"point": P[:, i], "normal": N[:, i]} for i, c in enumerate(CORNER_ORDER)}
+    plane["chassis"] = {"point": P[:, 4], "normal": N[:, 4]}
+    sx_rates = ca.Function("mb_rates", [x, u, P, N], [car.rates(x, u, plane)])
+    chassis_velocity = ca.Function("chassis_velocity", [x], [ca.mtimes(tree.placements(x[: tree.nq])[0].rotation,
+                                                                        tree.velocities(x[: tree.nq], x[tree.nq : tree.nq + tree.nv])[0][3:])])  # fmt: skip
+
+    X = ca.MX.sym("x", n_state + 1)
+    U = ca.MX.sym("u", 3)
+    s_car = X[n_state]
+    wheels, origin = points_fn(X[: tree.nq])
+    under = [road.under(wheels[:, i], s_car) for i in range(4)] + [road.under(origin, s_car)]
+    points = ca.horzcat(*[r["point"] for r in under])
+    normals = ca.horzcat(*[r["normal"] for r in under])
+    dx = sx_rates(X[:n_state], U, points, normals)
+    ds = ca.dot(chassis_velocity(X[:n_state]), under[4]["tangent"]) + 10.0 * (under[4]["s"] - s_car)
+    return ca.Function("mb_road_rates", [X, U], [ca.vertcat(dx, ds)], ["x", "u"], ["dx"])
+
+
+#: the corner order of the car's tyres (racesim.chassis.CORNERS)
+CORNER_ORDER = ("fr", "fl", "rr", "rl")
+
+
+def quaternion(R: np.ndarray) -> np.ndarray:
+    """The unit quaternion ``(x, y, z, w)`` of a rotation matrix (Shepperd's method: any rotation)."""
+    R = np.asarray(R, dtype=float)
+    trace = np.trace(R)
+    if trace > max(R[0, 0], R[1, 1], R[2, 2]):
+        w = np.sqrt(1.0 + trace) / 2
+        q = [(R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w), w]
+    else:
+        i = int(np.argmax([R[0, 0], R[1, 1], R[2, 2]]))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        r = np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = [0.0, 0.0, 0.0, (R[k, j] - R[j, k]) / (2 * r)]
+        q[i] = r / 2
+        q[j] = (R[j, i] + R[i, j]) / (2 * r)
+        q[k] = (R[k, i] + R[i, k]) / (2 * r)
+    q = np.asarray(q)
+    return q / np.linalg.norm(q)
+
+
+def state_on_road(car: Any, road: SurfaceRoad, s: float, n: float, speed: float, yaw_rate: float = 0.0) -> np.ndarray:
+    """The car's rest posture (:meth:`~racesim.model.multibody_car.MultibodyCar.static_equilibrium`) carried onto
+    the road at ``(s, n)``, rolling at ``speed`` (m/s) along the road with ``yaw_rate`` (rad/s, about the
+    chassis z), transient slips zero, followed by ``s_car = s``."""
+    flat = car.rolling_state(speed)
+    tree = car.tree
+    q = flat[: tree.nq].copy()
+    point, frame = road.pose(s, n)
+    rest = tree.placements(q)[0]
+    R_rest = np.asarray(ca.DM(rest.rotation))
+    q[:3] = point + frame @ np.asarray(ca.DM(rest.r)).ravel()
+    q[3:7] = quaternion(frame @ R_rest)
+    v = flat[tree.nq : tree.nq + tree.nv].copy()
+    v[5] = yaw_rate
+    return np.r_[q, v, flat[tree.nq + tree.nv :], s]
+
+
+def tyre_loads(car: Any, road: SurfaceRoad, x: np.ndarray) -> dict[str, float]:
+    """The radial tyre forces (N) at a numeric state ``x`` (the car's state and ``s_car``) on ``road``."""
+    tree = car.tree
+    q = ca.DM(x[: tree.nq])
+    v = ca.DM(x[tree.nq : tree.nq + tree.nv])
+    s_car = float(x[tree.nq + tree.nv + car.n_slips])
+    s = ca.MX.sym("s")
+    p = ca.MX.sym("p", 3)
+    under = road.under(p, s)
+    under_fn = ca.Function("under", [p, s], [under["point"], under["normal"]])
+    plane = {}
+    for c, centre in car.wheel_centres(q).items():
+        point, normal = under_fn(centre, s_car)
+        plane[c] = {"point": point, "normal": normal}
+    return {c: float(f) for c, f in car.tyre_normal_forces(q, v, car.tyre_contacts(q, v, plane)).items()}
