@@ -298,3 +298,22 @@ def test_on_a_banked_ring_the_road_contact_finds_the_paper_models_steady_corner(
     paper_loads = {c: -paper[f"fz_{c}"] for c in CORNERS}
     assert sum(loads.values()) == pytest.approx(sum(paper_loads.values()), rel=3e-2)
     assert loads["fr"] - loads["fl"] == pytest.approx(paper_loads["fr"] - paper_loads["fl"], rel=3e-2)
+
+
+def test_it_drives_a_lap_of_the_curved_darlington_following_the_optimal_lap(car) -> None:
+    """The multibody car on the 3D variable-camber Darlington, driven by feed-forward from the paper model's
+    optimal lap (tests/sim/data) plus feedback, at 90 % of its speeds: a whole lap on the track,
+    within 2 m of the optimal line, in the time the scaled speeds give (1 %). At 93 % and above this
+    driver loses the line in the turns (the car's grip is not the paper model's, nor is the driver a racer)."""
+    from racesim.scenario import load_scenario
+    from racesim.sim.multibody import drive_lap, reference_from_csv
+
+    surface = load_scenario(ROOT / "scenarios" / "darlington.yaml").surface_model("curved")
+    path = ROOT / "tests" / "sim" / "data" / "darlington_curved_refined.csv"
+    reference = reference_from_csv(path)
+    optimal = next(float(line.split()[2]) for line in path.read_text().splitlines() if line.startswith("# lap_time_s"))
+    result = drive_lap(build(car), surface, reference, speed_scale=0.9, max_time=40.0)
+    assert result.stop_reason == "lap"
+    assert result.lap_time == pytest.approx(optimal / 0.9, rel=1e-2)
+    s, n = result.samples[:, 1], result.samples[:, 2]
+    assert np.abs(n - np.interp(s % surface.length, reference["s"], reference["n"])).max() < 2.0
