@@ -32,6 +32,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help=FORCE_HELP)
     parser.add_argument("--rrd", type=Path, help="also write a rerun recording (with the --reference solution)")
     parser.add_argument("--telemetry", type=Path, help="measured lap CSV to overlay in the --rrd recording")
+    parser.add_argument(
+        "--model",
+        choices=("paper", "multibody"),
+        default="paper",
+        help="the car model: the paper's (default) or the multibody car (racesim.model.multibody_car, one lap "
+        "following --reference)",
+    )
+    parser.add_argument(
+        "--speed-scale",
+        type=float,
+        default=0.9,
+        help="multibody: the share of the reference's speeds to drive (default 0.9)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -79,6 +92,8 @@ def _run(args: argparse.Namespace, guard, state: dict) -> int:
     from racesim.sim.run import simulate_scenario, simulation_options
 
     sc = load_scenario(args.scenario)
+    if args.model == "multibody":
+        return _run_multibody(args, sc)
     lap = None
     if args.telemetry:
         from racesim.io.telemetry import load_lap_csv
@@ -119,3 +134,23 @@ def _run(args: argparse.Namespace, guard, state: dict) -> int:
         record_simulation(args.rrd, out, run.model.surface, reference=args.reference, telemetry=lap, name=sc.name)
         print(f"wrote {args.rrd}")
     return 0 if res.complete and not guard.stopped() else exit_codes.INTERRUPTED
+
+
+def _run_multibody(args: argparse.Namespace, sc) -> int:
+    from racesim.core.errors import ConfigError
+    from racesim.io.outdir import prepare_output_dir
+    from racesim.sim.multibody import run_multibody
+
+    if not args.reference:
+        raise ConfigError("the multibody car follows a reference lap", key="--reference", expected="a solution.csv")
+    if not 0.1 <= args.speed_scale <= 1.2:
+        raise ConfigError("out of range", key="--speed-scale", expected="from 0.1 to 1.2", found=args.speed_scale)
+    out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario, args.reference))
+    summary = run_multibody(
+        sc, args.reference, out, speed_scale=args.speed_scale, say=lambda line: print(line, flush=True)
+    )
+    laps = ", ".join(f"{x:.3f}" for x in summary["lap_time_s"]) or "none"
+    print(f"multibody: laps {laps} s (reference {summary['reference_lap_time_s']:.3f} s at full speed); "
+          f"stop: {summary['stop_reason']}")  # fmt: skip
+    print(f"wrote {out}/summary.json, trajectory.csv")
+    return exit_codes.OK if summary["complete"] else exit_codes.NOT_CONVERGED

@@ -21,6 +21,7 @@ import attrs
 import casadi as ca
 import numpy as np
 
+from racesim.chassis import CORNERS
 from racesim.model.multibody_road import SurfaceRoad, rate_function, state_on_road
 
 #: feedback gains of the steering (rad per m, per m s, per rad, per rad/s) and speed (per m/s, per m) loops
@@ -28,10 +29,14 @@ GAINS = {"n": 0.02, "n_integral": 0.004, "chi": 0.3, "yaw_rate": 0.05, "speed": 
 REFERENCE_COLUMNS = ("s", "u", "n", "chi", "delta", "omega_z")
 
 
+#: the columns of :attr:`LapResult.samples` (``alpha_c`` the transient slip angles, ``travel_c`` the bump travels)
+SAMPLE_COLUMNS = ("time", "s", "n", "u", "steer", *(f"alpha_{c}" for c in CORNERS), *(f"travel_{c}" for c in CORNERS))
+
+
 @attrs.frozen
 class LapResult:
-    """A run: samples ``time, s, n, u, steer`` (one row per call), the lap time if a lap was completed (s),
-    and how it ended (``lap``, ``off_track``, ``max_time``)."""
+    """A run: :data:`SAMPLE_COLUMNS` (one row per call: s, m, m/s, rad, rad, m), the lap time if a lap was
+    completed (s), and how it ended (``lap``, ``off_track``, ``max_time``)."""
 
     samples: np.ndarray
     lap_time: float | None
@@ -44,9 +49,11 @@ def _periodic(name: str, s: np.ndarray, values: np.ndarray, length: float) -> ca
 
 
 def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed_scale: float = 1.0,
-              h: float = 1e-3, steps_per_call: int = 100, max_time: float = 120.0) -> LapResult:  # fmt: skip
+              h: float = 1e-3, steps_per_call: int = 100, max_time: float = 120.0,
+              progress: Any = None) -> LapResult:  # fmt: skip
     """Drive ``car`` (:class:`racesim.model.multibody_car.MultibodyCar`) one lap of ``surface`` from the
-    reference's start (module docstring); ``reference`` maps :data:`REFERENCE_COLUMNS` to arrays over ``s``."""
+    reference's start (module docstring); ``reference`` maps :data:`REFERENCE_COLUMNS` to arrays over ``s``;
+    ``progress(t, s)`` is called every simulated second."""
     road = SurfaceRoad(surface)
     length = road.length
     refs = {k: _periodic(f"ref_{k}", reference["s"], np.asarray(reference[k], float), length)
@@ -96,7 +103,11 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
         x_next = np.asarray(chunk(x)[:, -1]).ravel()
         t_next = t + steps_per_call * h
         n, steer_now, hw_left, hw_right = (float(v) for v in observe(x_next))
-        rows.append([t_next, x_next[n_state], n, x_next[nq], steer_now])
+        alphas = x_next[nq + nv + 4 : nq + nv + 8]
+        travels = [x_next[tree.links[car.carriers[c]].q_index.start] for c in CORNERS]
+        rows.append([t_next, x_next[n_state], n, x_next[nq], steer_now, *alphas, *travels])
+        if progress is not None and int(t_next) > int(t):
+            progress(t_next, float(x_next[n_state]))
         if not np.all(np.isfinite(x_next)) or n < -float(hw_left) or n > float(hw_right):
             reason = "off_track"
             break
@@ -110,8 +121,64 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
 
 
 def reference_from_csv(path: Any) -> dict[str, np.ndarray]:
-    """The reference columns of a ``solution.csv`` (:data:`REFERENCE_COLUMNS`)."""
+    """The reference columns of a ``solution.csv`` (:data:`REFERENCE_COLUMNS`, and ``t``, ``s_dot`` when present)."""
     from racesim.io.csvio import read_csv
 
     table = read_csv(path, required=REFERENCE_COLUMNS)
-    return {k: table.column(k) for k in REFERENCE_COLUMNS}
+    extra = [k for k in ("t", "s_dot") if k in table.header]
+    return {k: table.column(k) for k in (*REFERENCE_COLUMNS, *extra)}
+
+
+def reference_lap_time(reference: dict[str, np.ndarray], length: float) -> float:
+    """The reference's lap time (s): from its ``t`` column (the last time plus the rest of the lap at the last
+    ``s_dot``), else the trapezoid of ``1 / u`` over the centre-line distance."""
+    if "t" in reference and "s_dot" in reference:
+        return float(reference["t"][-1] + (length - reference["s"][-1]) / reference["s_dot"][-1])
+    s = np.r_[reference["s"], length]
+    inverse = 1.0 / np.r_[reference["u"], reference["u"][0]]
+    return float(np.sum(np.diff(s) * (inverse[1:] + inverse[:-1]) / 2))
+
+
+def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: float = 0.9, max_time: float = 120.0,
+                  say: Any = print) -> dict[str, Any]:  # fmt: skip
+    """``racesim simulate --model multibody``: the scenario's car as the multibody car on its surface, one lap
+    following ``reference_path``; writes ``summary.json`` and ``trajectory.csv`` (atomic) into ``out``."""
+    import json
+    from pathlib import Path
+
+    from racesim.io.atomic import atomic_write_text
+    from racesim.io.csvio import format_csv
+    from racesim.model.multibody_car import build
+
+    car = scenario.car()
+    surface = scenario.surface_model()
+    reference = reference_from_csv(reference_path)
+    mb = build(car, car.multibody)
+    say(f"multibody car: {len(mb.tree.links)} bodies, {mb.tree.nq} + {mb.tree.nv} coordinates and "
+        f"{mb.n_slips} slips; {scenario.surface} surface; {speed_scale:.0%} of the reference's speeds")  # fmt: skip
+    result = drive_lap(mb, surface, reference, speed_scale=speed_scale, max_time=max_time,
+                       progress=lambda t, s: say(f"  t = {t:6.1f} s  s = {s:8.1f} m"))  # fmt: skip
+    S = result.samples
+    column = {name: S[:, i] for i, name in enumerate(SAMPLE_COLUMNS)} if len(S) else {}
+    reference_time = reference_lap_time(reference, surface.length)
+    summary = {
+        "model": "multibody",
+        "complete": result.stop_reason == "lap",
+        "stop_reason": result.stop_reason,
+        "lap_time_s": [result.lap_time] if result.lap_time is not None else [],
+        "reference_lap_time_s": reference_time,
+        "speed_scale": speed_scale,
+        "difference_from_scaled_reference_s": (result.lap_time - reference_time / speed_scale)
+        if result.lap_time is not None else None,
+        "simulated_time_s": float(S[-1, 0]) if len(S) else 0.0,
+        "peak_slip_angle_rad": {c: float(np.abs(column[f"alpha_{c}"]).max()) for c in CORNERS} if len(S) else {},
+        "travel_range_m": {c: [float(column[f"travel_{c}"].min()), float(column[f"travel_{c}"].max())]
+                           for c in CORNERS} if len(S) else {},
+        "scenario": str(scenario.source),
+        "reference": str(reference_path),
+    }  # fmt: skip
+    out = Path(out)
+    atomic_write_text(out / "trajectory.csv", format_csv(list(SAMPLE_COLUMNS), S, [
+        "racesim multibody simulation; one row per 0.1 s; SI units (rad, m, m/s)"]))  # fmt: skip
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary

@@ -300,20 +300,37 @@ def test_on_a_banked_ring_the_road_contact_finds_the_paper_models_steady_corner(
     assert loads["fr"] - loads["fl"] == pytest.approx(paper_loads["fr"] - paper_loads["fl"], rel=3e-2)
 
 
-def test_it_drives_a_lap_of_the_curved_darlington_following_the_optimal_lap(car) -> None:
-    """The multibody car on the 3D variable-camber Darlington, driven by feed-forward from the paper model's
-    optimal lap (tests/sim/data) plus feedback, at 90 % of its speeds: a whole lap on the track,
-    within 2 m of the optimal line, in the time the scaled speeds give (1 %). At 93 % and above this
-    driver loses the line in the turns (the car's grip is not the paper model's, nor is the driver a racer)."""
-    from racesim.scenario import load_scenario
-    from racesim.sim.multibody import drive_lap, reference_from_csv
+def test_it_drives_a_lap_of_the_curved_darlington_following_the_optimal_lap(tmp_path) -> None:
+    """``racesim simulate --model multibody``'s pipeline: the multibody car on the 3D variable-camber
+    Darlington, driven by feed-forward from the paper model's optimal lap (tests/sim/data) plus feedback, at
+    90 % of its speeds: a whole lap on the track, within 2 m of the optimal line, in the time the scaled speeds
+    give (1 %); the summary carries the peak slip angles and travels. At 93 % and above this driver loses the
+    line in the turns (the car's grip is not the paper model's, nor is the driver a racer)."""
+    import json
 
-    surface = load_scenario(ROOT / "scenarios" / "darlington.yaml").surface_model("curved")
+    from racesim.io.csvio import read_csv
+    from racesim.scenario import load_scenario
+    from racesim.sim.multibody import reference_from_csv, run_multibody
+
+    scenario = load_scenario(ROOT / "scenarios" / "darlington.yaml")
     path = ROOT / "tests" / "sim" / "data" / "darlington_curved_refined.csv"
-    reference = reference_from_csv(path)
     optimal = next(float(line.split()[2]) for line in path.read_text().splitlines() if line.startswith("# lap_time_s"))
-    result = drive_lap(build(car), surface, reference, speed_scale=0.9, max_time=40.0)
-    assert result.stop_reason == "lap"
-    assert result.lap_time == pytest.approx(optimal / 0.9, rel=1e-2)
-    s, n = result.samples[:, 1], result.samples[:, 2]
-    assert np.abs(n - np.interp(s % surface.length, reference["s"], reference["n"])).max() < 2.0
+    summary = run_multibody(scenario, path, tmp_path, speed_scale=0.9, max_time=40.0, say=lambda line: None)
+    assert summary == json.loads((tmp_path / "summary.json").read_text())
+    assert summary["complete"] and summary["stop_reason"] == "lap"
+    assert summary["reference_lap_time_s"] == pytest.approx(optimal, rel=1e-4)
+    assert summary["lap_time_s"][0] == pytest.approx(optimal / 0.9, rel=1e-2)
+    assert 0.01 < min(summary["peak_slip_angle_rad"].values()) and max(summary["peak_slip_angle_rad"].values()) < 0.2
+    trajectory = read_csv(tmp_path / "trajectory.csv")
+    reference = reference_from_csv(path)
+    s, n = trajectory.column("s"), trajectory.column("n")
+    length = scenario.surface_model().length
+    assert np.abs(n - np.interp(s % length, reference["s"], reference["n"])).max() < 2.0
+
+
+def test_the_multibody_command_refuses_a_run_without_a_reference(capsys) -> None:
+    from racesim.cli import main
+
+    rc = main(["simulate", str(ROOT / "scenarios" / "darlington.yaml"), "--model", "multibody"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--reference" in err and err.count("\n") == 1
