@@ -8,6 +8,7 @@ factor of a compiled RK4 step at 1 ms advanced 1000 steps per call (``mapaccum``
     .venv/bin/python bench/sim_multibody.py
     .venv/bin/python bench/sim_multibody.py --bodies 10 30 100 300
     .venv/bin/python bench/sim_multibody.py --jit      # the chunk compiled to C (cached by content hash)
+    .venv/bin/python bench/sim_multibody.py --jit --lap  # and a lap of the curved Darlington (3D road)
 
 The last row is the full multibody car (``racesim.model.multibody_car``: 11 bodies, 16 velocity and 8
 transient-slip states) at full throttle on a flat straight from 85 m/s with a steering loop, over 10 s.
@@ -119,6 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bodies", type=int, nargs="+", default=[10, 30, 100])
     ap.add_argument("--jit", action="store_true", help="compile the RK4 chunk to C (cached; compile time apart)")
+    ap.add_argument("--lap", action="store_true", help="also drive the multibody car one lap of the curved Darlington")
     args = ap.parse_args(argv)
     where = "compiled C" if args.jit else "CasADi virtual machine"
     print(f"multibody layer: random trees, ABA + force elements, RK4 at 1 ms, 1000 steps per call ({where})")
@@ -127,6 +129,21 @@ def main(argv: list[str] | None = None) -> int:
         r = measure(n, jit=args.jit)
         print(f"{r['bodies']:>6} {r['nq']:>5} {r['nv']:>5} {r['build_s']:>8.2f} {r['compile_s']:>9.1f} "
               f"{r['eval_us']:>8.1f} {r['rtf']:>12.1f} {r['finite']}")  # fmt: skip
+    if args.lap:
+        from racesim.scenario import load_scenario
+        from racesim.sim.multibody import drive_lap, reference_from_csv
+
+        root = Path(__file__).resolve().parents[1]
+        sc = load_scenario(root / "scenarios" / "darlington.yaml")
+        from racesim.model.multibody_car import build
+
+        reference = reference_from_csv(root / "tests" / "sim" / "data" / "darlington_curved_refined.csv")
+        car = build(sc.car())
+        t0 = time.perf_counter()
+        lap = drive_lap(car, sc.surface_model("curved"), reference, speed_scale=0.9, max_time=40.0, jit=args.jit)
+        wall = time.perf_counter() - t0
+        print(f"Darlington curved lap at 90 % of the optimal speeds: {lap.stop_reason}, {lap.lap_time:.3f} s simulated "
+              f"in {wall:.1f} s with build{' and compile' if args.jit else ''} ({lap.lap_time / wall:.1f}x real time)")  # fmt: skip
     r = measure_car(jit=args.jit)
     print(f"{'car':>6} {r['nq']:>5} {r['nv']:>5} {r['build_s']:>8.2f} {r['compile_s']:>9.1f} {'-':>8} "
           f"{r['rtf']:>12.1f} {r['finite']}   (the multibody car, {r['bodies']} bodies, + 8 slip states)")  # fmt: skip

@@ -50,10 +50,11 @@ def _periodic(name: str, s: np.ndarray, values: np.ndarray, length: float) -> ca
 
 def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed_scale: float = 1.0,
               h: float = 1e-3, steps_per_call: int = 100, max_time: float = 120.0,
-              progress: Any = None) -> LapResult:  # fmt: skip
+              progress: Any = None, jit: bool = False) -> LapResult:  # fmt: skip
     """Drive ``car`` (:class:`racesim.model.multibody_car.MultibodyCar`) one lap of ``surface`` from the
     reference's start (module docstring); ``reference`` maps :data:`REFERENCE_COLUMNS` to arrays over ``s``;
-    ``progress(t, s)`` is called every simulated second."""
+    ``progress(t, s)`` is called every simulated second; ``jit`` compiles the step to C (cached by content
+    hash, :func:`racesim.sim.compile.compiled`)."""
     road = SurfaceRoad(surface)
     length = road.length
     refs = {k: _periodic(f"ref_{k}", reference["s"], np.asarray(reference[k], float), length)
@@ -91,6 +92,10 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     normalise = ca.Function("normalise", [q_sx], [tree.normalise(q_sx)])
     step = ca.Function("mb_lap_step", [X], [ca.vertcat(normalise(xn[:nq]), xn[nq:])])
     chunk = step.mapaccum("mb_lap_chunk", steps_per_call)
+    if jit:
+        from racesim.sim.compile import compiled
+
+        chunk = compiled(chunk)
     observe = ca.Function("observe", [X], [under["n"], steer, surface.half_width_left(s_wrapped),
                                             surface.half_width_right(s_wrapped)])  # fmt: skip
 
