@@ -147,21 +147,24 @@ def reference_lap_time(reference: dict[str, np.ndarray], length: float) -> float
 def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: float = 0.9, max_time: float = 120.0,
                   say: Any = print) -> dict[str, Any]:  # fmt: skip
     """``racesim simulate --model multibody``: the scenario's car as the multibody car on its surface, one lap
-    following ``reference_path``; writes ``summary.json`` and ``trajectory.csv`` (atomic) into ``out``."""
+    following ``reference_path`` (the step compiled when the scenario's ``simulation.jit`` is true, the
+    default); writes ``summary.json`` and ``trajectory.csv`` (atomic) into ``out``."""
     import json
     from pathlib import Path
 
     from racesim.io.atomic import atomic_write_text
     from racesim.io.csvio import format_csv
     from racesim.model.multibody_car import build
+    from racesim.sim.options import SimulationOptions
 
     car = scenario.car()
     surface = scenario.surface_model()
     reference = reference_from_csv(reference_path)
     mb = build(car, car.multibody)
+    jit = (scenario.section("simulation") or SimulationOptions()).jit
     say(f"multibody car: {len(mb.tree.links)} bodies, {mb.tree.nq} + {mb.tree.nv} coordinates and "
         f"{mb.n_slips} slips; {scenario.surface} surface; {speed_scale:.0%} of the reference's speeds")  # fmt: skip
-    result = drive_lap(mb, surface, reference, speed_scale=speed_scale, max_time=max_time,
+    result = drive_lap(mb, surface, reference, speed_scale=speed_scale, max_time=max_time, jit=jit,
                        progress=lambda t, s: say(f"  t = {t:6.1f} s  s = {s:8.1f} m"))  # fmt: skip
     S = result.samples
     column = {name: S[:, i] for i, name in enumerate(SAMPLE_COLUMNS)} if len(S) else {}
