@@ -7,6 +7,9 @@
    two in the folder itself and ``comparison.json`` beside the paper's Table 1).
 3. Write ``recording.rrd``: the 3D track coloured by camber and both optimal laps, for the
    rerun viewer (``racesim view DIR/recording.rrd``).
+4. Drive the multibody car one lap of the curved surface after the optimal curved lap at 90 % of its
+   speeds (``multibody/``; :mod:`racesim.sim.multibody`) and print Table 1 beside racesim's laps
+   (``comparison.json`` gains the multibody lap).
 
 ``--quick`` stops after step 1 and records the track only.
 """
@@ -19,6 +22,7 @@ from pathlib import Path
 
 from racesim.cliargs import INTERVALS
 from racesim.commands.check import _print_text, summarise
+from racesim.core import exit_codes
 from racesim.io.atomic import atomic_write_text
 from racesim.io.outdir import FORCE_HELP, prepare_output_dir
 
@@ -55,7 +59,47 @@ def run(args: argparse.Namespace) -> int:
     if args.refine:
         argv += ["--refine"]
     solve_args = build_parser().parse_args(argv)
-    return solve_args._run(solve_args)
+    rc = solve_args._run(solve_args)
+    if rc == exit_codes.OK:
+        rc = _multibody_lap(args.scenario, out)
+    return rc
+
+
+#: the share of the optimal lap's speeds the multibody car drives in the demo (racesim.sim.multibody)
+DEMO_SPEED_SCALE = 0.9
+
+
+def _multibody_lap(scenario_path: str, out: Path) -> int:
+    """The multibody car round the curved surface after the optimal curved lap (``multibody/``), and the
+    Table 1 comparison with it (``comparison.json``)."""
+    from racesim.scenario import load_scenario
+    from racesim.sim.multibody import run_multibody
+
+    sc = load_scenario(scenario_path)
+    reference = out / "solutions" / "curved" / "solution.csv"
+    if not reference.exists():
+        print(f"no optimal curved lap in {reference.parent}: the multibody lap is left out")
+        return exit_codes.OK
+    folder = out / "multibody"
+    folder.mkdir(exist_ok=True)
+    print(f"== multibody car: one lap of the curved surface at {DEMO_SPEED_SCALE:.0%} of the optimal lap's speeds ==")
+    summary = run_multibody(sc, reference, folder, speed_scale=DEMO_SPEED_SCALE, say=lambda line: None)
+    lap = summary["lap_time_s"][0] if summary["lap_time_s"] else None
+    print(f"multibody: {summary['stop_reason']}" + (f", lap {lap:.3f} s" if lap is not None else ""), flush=True)
+    comparison_path = out / "solutions" / "comparison.json"
+    compare = json.loads(comparison_path.read_text()) if comparison_path.exists() else {}
+    compare["multibody"] = {"lap_time_s": lap, "speed_scale": DEMO_SPEED_SCALE, "stop_reason": summary["stop_reason"]}
+    atomic_write_text(comparison_path, json.dumps(compare, indent=2) + "\n")
+    table = compare.get("reference", {})
+    rows = [("paper: measured", table.get("measured")), ("paper: industrial multibody", table.get("industrial")),
+            ("paper: optimal, flat", table.get("optimal_flat")), ("paper: optimal, curved", table.get("optimal_curved")),
+            ("racesim: optimal, flat", compare.get("flat")), ("racesim: optimal, curved", compare.get("curved")),
+            (f"racesim: multibody at {DEMO_SPEED_SCALE:.0%} of the optimal speeds", lap)]  # fmt: skip
+    print("Table 1 beside racesim's laps:")
+    for case, value in rows:
+        print(f"  {case:<50} {'-' if value is None else f'{value:.3f} s'}")
+    print(f"wrote {folder}/summary.json, trajectory.csv and {comparison_path}")
+    return exit_codes.OK if summary["complete"] else exit_codes.NOT_CONVERGED
 
 
 def _record_track(scenario_path: str, out: Path) -> None:

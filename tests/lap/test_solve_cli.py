@@ -136,3 +136,23 @@ def test_demo_hands_refine_and_intervals_to_the_solve(tmp_path, monkeypatch):
     assert "--refine" in argv and argv[argv.index("--intervals") + 1] == "20"
     plain = parser.parse_args(["demo", str(ROOT / "scenarios" / "darlington.yaml"), "--out", str(tmp_path / "e")])
     assert demo.run(plain) == 0 and "--refine" not in seen["argv"]
+
+
+def test_demo_drives_the_multibody_car_after_the_optimal_curved_lap(tmp_path, capsys):
+    """The demo's last step: the multibody car follows the curved solution; Table 1 is printed beside it."""
+    import json
+    import shutil
+
+    from racesim.commands import demo
+
+    curved = tmp_path / "solutions" / "curved"
+    curved.mkdir(parents=True)
+    shutil.copy(ROOT / "tests" / "sim" / "data" / "darlington_curved_refined.csv", curved / "solution.csv")
+    reference = {"measured": 30.6, "industrial": 29.78, "optimal_flat": 30.48, "optimal_curved": 30.63}
+    (tmp_path / "solutions" / "comparison.json").write_text(json.dumps({"curved": 29.0, "reference": reference}))
+    assert demo._multibody_lap(str(ROOT / "scenarios" / "darlington.yaml"), tmp_path) == 0
+    compare = json.loads((tmp_path / "solutions" / "comparison.json").read_text())
+    assert compare["multibody"]["stop_reason"] == "lap" and compare["curved"] == 29.0
+    printed = capsys.readouterr().out
+    assert "paper: industrial multibody" in printed and "29.780 s" in printed
+    assert f"{compare['multibody']['lap_time_s']:.3f} s" in printed
