@@ -147,7 +147,7 @@ def _run_multibody(args: argparse.Namespace, sc) -> int:
         raise ConfigError("out of range", key="--speed-scale", expected="from 0.1 to 1.2", found=args.speed_scale)
     out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario, args.reference))
     summary = run_multibody(
-        sc, args.reference, out, speed_scale=args.speed_scale, say=lambda line: print(line, flush=True)
+        sc, args.reference, out, speed_scale=args.speed_scale, say=lambda line: print(line, flush=True), rrd=args.rrd
     )
     laps = ", ".join(f"{x:.3f}" for x in summary["lap_time_s"]) or "none"
     print(f"multibody: laps {laps} s (reference {summary['reference_lap_time_s']:.3f} s at full speed); "

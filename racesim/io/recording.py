@@ -427,6 +427,31 @@ class Recording:
             static=True,
         )
 
+    def log_bodies(self, run: str, *, t: Any, s: Any, bodies: Mapping[str, Any], colour: Any = None) -> None:
+        """Log every rigid body of a multibody ``run`` as its own animated entity ``runs/<run>/bodies/<name>``:
+        ``bodies`` maps a name to ``(position (T, 3) m, rotation (T, 3, 3), half_sizes (3,) m)``, a box drawn
+        in the body's frame (one send_columns call per body)."""
+        colour = self._register(run, colour)
+        indexes, T = self._indexes(t, s)
+        for name, (position, rotation, half_sizes) in bodies.items():
+            _check_name(name, "body")
+            pos = _array(position, f"bodies.{name}.position", (T, 3))
+            quat = rotation_to_quaternion(_array(rotation, f"bodies.{name}.rotation", (T, 3, 3)))
+            base = f"runs/{run}/bodies/{name}"
+            self._rec.send_columns(
+                base,
+                indexes=indexes,
+                columns=rr.Transform3D.columns(translation=pos.astype(np.float32), quaternion=quat.astype(np.float32)),
+            )
+            box_colour = np.append(colour[:3], 200).astype(np.uint8) if name == "chassis" else [30, 30, 30, 255]
+            self._rec.log(
+                f"{base}/shape",
+                rr.Boxes3D(
+                    half_sizes=[np.asarray(half_sizes, dtype=np.float32)], colors=[box_colour], fill_mode="solid"
+                ),
+                static=True,
+            )
+
     def log_series(self, run: str, *, t: Any, s: Any, series: Mapping[str, Any], colour: Any = None) -> None:
         """Log scalar series of ``run``: ``series`` maps a name (e.g. ``speed``, ``loads/fr``) to (T,) values.
 

@@ -41,6 +41,8 @@ class LapResult:
     samples: np.ndarray
     lap_time: float | None
     stop_reason: str
+    #: the car's state (q, v, slips) and ``s_car`` at each sample
+    states: np.ndarray = attrs.field(factory=lambda: np.zeros((0, 0)))
 
 
 def _periodic(name: str, s: np.ndarray, values: np.ndarray, length: float) -> ca.Function:
@@ -103,14 +105,15 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     start = state_on_road(car, road, s0, float(reference["n"][0]), speed_scale * float(reference["u"][0]),
                           float(reference["omega_z"][0]))  # fmt: skip
     x = np.r_[start, 0.0, 0.0]
-    t, rows, reason, lap_time = 0.0, [], "max_time", None
-    while t < max_time:
+    t, rows, states, reason, lap_time = 0.0, [], [], "max_time", None
+    for call in range(round(max_time / (steps_per_call * h))):
         x_next = np.asarray(chunk(x)[:, -1]).ravel()
-        t_next = t + steps_per_call * h
+        t_next = (call + 1) * steps_per_call * h
         n, steer_now, hw_left, hw_right = (float(v) for v in observe(x_next))
         alphas = x_next[nq + nv + 4 : nq + nv + 8]
         travels = [x_next[tree.links[car.carriers[c]].q_index.start] for c in CORNERS]
         rows.append([t_next, x_next[n_state], n, x_next[nq], steer_now, *alphas, *travels])
+        states.append(x_next[: n_state + 1])
         if progress is not None and int(t_next) > int(t):
             progress(t_next, float(x_next[n_state]))
         if not np.all(np.isfinite(x_next)) or n < -float(hw_left) or n > float(hw_right):
@@ -122,7 +125,7 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
             x = x_next
             break
         x, t = x_next, t_next
-    return LapResult(np.asarray(rows), lap_time, reason)
+    return LapResult(np.asarray(rows), lap_time, reason, np.asarray(states))
 
 
 def reference_from_csv(path: Any) -> dict[str, np.ndarray]:
@@ -145,10 +148,11 @@ def reference_lap_time(reference: dict[str, np.ndarray], length: float) -> float
 
 
 def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: float = 0.9, max_time: float = 120.0,
-                  say: Any = print) -> dict[str, Any]:  # fmt: skip
+                  say: Any = print, rrd: Any = None) -> dict[str, Any]:  # fmt: skip
     """``racesim simulate --model multibody``: the scenario's car as the multibody car on its surface, one lap
     following ``reference_path`` (the step compiled when the scenario's ``simulation.jit`` is true, the
-    default); writes ``summary.json`` and ``trajectory.csv`` (atomic) into ``out``."""
+    default); writes ``summary.json`` and ``trajectory.csv`` (atomic) into ``out``, and with ``rrd`` a rerun
+    recording of every body (:func:`record_lap`)."""
     import json
     from pathlib import Path
 
@@ -189,4 +193,49 @@ def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: 
     atomic_write_text(out / "trajectory.csv", format_csv(list(SAMPLE_COLUMNS), S, [
         "racesim multibody simulation; one row per 0.1 s; SI units (rad, m, m/s)"]))  # fmt: skip
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    if rrd is not None and len(result.states):
+        record_lap(rrd, mb, surface, result, name=scenario.name)
+        say(f"wrote {rrd}")
     return summary
+
+
+#: half sizes of the boxes drawn for the bodies in a recording, m (the chassis: a Cup car's body)
+BODY_BOXES = {"chassis": (2.5, 0.97, 0.45), "carrier": (0.08, 0.05, 0.12), "knuckle": (0.05, 0.05, 0.08),
+              "wheel": (0.33, 0.14, 0.33)}  # fmt: skip
+
+
+def record_lap(path: Any, car: Any, surface: Any, result: LapResult, name: str = "racesim") -> Any:
+    """Write ``path`` (.rrd): the track mesh, every body of the multibody car as its own animated entity,
+    and the travels, slip angles, speed and steer as series (run ``multibody``)."""
+    from racesim.io.recording import Recording
+    from racesim.surfaces.mesh import track_mesh
+
+    tree = car.tree
+    q = ca.SX.sym("q", tree.nq)
+    poses = tree.placements(q)
+    pose_fn = ca.Function(
+        "poses", [q], [ca.horzcat(*[X.r for X in poses]), ca.horzcat(*[ca.vec(X.rotation) for X in poses])]
+    )
+    flip = np.diag([1.0, -1.0, -1.0])  # inertial z down -> the mesh's z-up plotting frame
+    T = len(result.states)
+    positions = np.zeros((len(poses), T, 3))
+    rotations = np.zeros((len(poses), T, 3, 3))
+    for k, x in enumerate(result.states):
+        r, R = (np.asarray(v) for v in pose_fn(x[: tree.nq]))
+        for i in range(len(poses)):
+            positions[i, k] = flip @ r[:, i]
+            rotations[i, k] = flip @ R[:, i].reshape(3, 3, order="F")
+    bodies = {}
+    for i, link in enumerate(tree.links):
+        kind = link.body.name.split("_")[0]
+        bodies[link.body.name] = (positions[i], rotations[i], BODY_BOXES.get(kind, (0.05, 0.05, 0.05)))
+    column = {c: result.samples[:, i] for i, c in enumerate(SAMPLE_COLUMNS)}
+    series = {"speed": column["u"], "steer": column["steer"]}
+    for c in CORNERS:
+        series[f"travel/{c}"] = column[f"travel_{c}"]
+        series[f"slip_angle/{c}"] = column[f"alpha_{c}"]
+    with Recording(path, recording_name=name, world_z_down=False) as rec:
+        rec.log_track(track_mesh(surface), colour_by="camber")
+        rec.log_bodies("multibody", t=column["time"], s=column["s"], bodies=bodies)
+        rec.log_series("multibody", t=column["time"], s=column["s"], series=series)
+    return path

@@ -334,3 +334,27 @@ def test_the_multibody_command_refuses_a_run_without_a_reference(capsys) -> None
     rc = main(["simulate", str(ROOT / "scenarios" / "darlington.yaml"), "--model", "multibody"])
     err = capsys.readouterr().err
     assert rc == 2 and "--reference" in err and err.count("\n") == 1
+
+
+def test_the_recording_holds_every_body_as_its_own_entity(tmp_path, car) -> None:
+    """A short multibody run recorded: each of the 11 bodies animated on the time timeline, with the series."""
+    from racesim.io import recording
+    from racesim.scenario import load_scenario
+    from racesim.sim.multibody import SAMPLE_COLUMNS, drive_lap, record_lap, reference_from_csv
+
+    surface = load_scenario(ROOT / "scenarios" / "darlington.yaml").surface_model("curved")
+    reference = reference_from_csv(ROOT / "tests" / "sim" / "data" / "darlington_curved_refined.csv")
+    mb = build(car)
+    result = drive_lap(mb, surface, reference, speed_scale=0.9, max_time=1.0)
+    assert result.stop_reason == "max_time" and result.states.shape[0] == result.samples.shape[0] == 10
+    assert result.samples.shape[1] == len(SAMPLE_COLUMNS)
+    path = record_lap(tmp_path / "mb.rrd", mb, surface, result)
+    summary = recording.summarize(path)
+    for link in mb.tree.links:
+        entity = summary[f"/runs/multibody/bodies/{link.body.name}"]
+        assert entity["rows"] == 10 and {"Transform3D:translation", "Transform3D:quaternion"} <= set(
+            entity["components"]
+        )
+        assert summary[f"/runs/multibody/bodies/{link.body.name}/shape"]["static_rows"] == 1
+    for name in ("speed", "steer", "travel/fr", "slip_angle/rl"):
+        assert summary[f"/runs/multibody/series/{name}"]["rows"] == 10
