@@ -85,17 +85,14 @@ def measure(n_bodies: int, seconds: float = 5.0, h: float = 1e-3, per_call: int 
 def measure_car(seconds: float = 10.0, h: float = 1e-3, per_call: int = 1000, jit: bool = False) -> dict:
     from racesim.car import load_car
     from racesim.model.multibody_car import build
+    from racesim.sim.multibody import straight_line_controls
 
     mb = build(load_car(Path(__file__).resolve().parents[1] / "cars" / "nascar_cup.yaml"))
     nq, nv = mb.tree.nq, mb.tree.nv
 
-    def controls(x):
-        psi, _, y = mb.heading(x[:nq])
-        steer = -(0.5 * psi + 0.01 * y + 0.05 * x[nq + 5])
-        return ca.vertcat(steer * mb.params.rack_ratio, 1.0, 0.0)
-
     t0 = time.perf_counter()
-    step = rk4_step(mb.tree, lambda x: mb.rates(x, controls(x)), h, n_extra=mb.n_slips, name="car_step")
+    step = rk4_step(mb.tree, lambda x: mb.rates(x, straight_line_controls(mb, x, 1.0, 0.0)), h, n_extra=mb.n_slips,
+                    name="car_step")  # fmt: skip
     chunk = step.mapaccum("mb_car_chunk", per_call)
     build_s = time.perf_counter() - t0
     compile_s = 0.0

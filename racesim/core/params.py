@@ -261,6 +261,16 @@ def _field_value(f: attrs.Attribute, value: Any, file: str | None, key: str) -> 
     return converted
 
 
+def check_declared(obj: Any, *, file: str | None = None) -> None:
+    """Check every declared field of ``obj`` as :func:`from_mapping` checks a file's value (for an object built
+    in code, e.g. from command-line flags): a ConfigError naming the field. ``auto`` fields left ``None`` pass."""
+    for f in attrs.fields(type(obj)):
+        info = declared_info(f)
+        value = getattr(obj, f.name)
+        if info is not None and not (info.get("auto") and value is None):
+            _field_value(f, value, file, f.name)
+
+
 def replaced(obj: T, name: str, value: Any, *, file: str | None = None, key: str | None = None) -> T:
     """A copy of parameter object ``obj`` with field ``name`` set to ``value``, checked as
     :func:`from_mapping` checks a file's value (a ConfigError at ``key``, default ``name``)."""

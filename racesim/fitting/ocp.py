@@ -63,9 +63,9 @@ import attrs
 import casadi as ca
 import numpy as np
 
-from racesim.core.errors import ConfigError, SolveError
-from racesim.core.fields import FieldError, choice, integer
-from racesim.core.params import declared_info, quantity, validate
+from racesim.core.errors import SolveError
+from racesim.core.fields import choice, integer
+from racesim.core.params import check_declared, quantity
 from racesim.fitting.projection import Guess, Hints, lateral, project, station_hints
 from racesim.fitting.survey import Survey
 
@@ -120,19 +120,7 @@ class FitOptions:
     hessian: str = choice("Hessian of the fit", ("exact", "gauss-newton"), default="exact")
 
     def __attrs_post_init__(self) -> None:
-        try:
-            validate(self)
-        except ValueError as exc:  # "name|expected|found"
-            key, expected, found = [*str(exc).split("|"), "", ""][:3]
-            raise ConfigError("out of range", key=key, expected=expected, found=found) from None
-        for f in attrs.fields(type(self)):
-            info = declared_info(f)
-            value = getattr(self, f.name)
-            if info is not None and "parse" in info and value is not None:
-                try:
-                    info["parse"](value)
-                except FieldError as exc:
-                    raise ConfigError(exc.message, key=f.name, expected=exc.expected, found=value) from None
+        check_declared(self)
 
 
 @attrs.frozen

@@ -64,6 +64,11 @@ LIFT_OFF_SMOOTH = 1e-4
 SLIP_SPEED_FLOOR = 1.0
 
 
+def _slip_speed(vx: Any) -> Any:
+    """``|vx|`` kept above :data:`SLIP_SPEED_FLOOR` (smoothly), the speed the slips are divided by, m/s."""
+    return smooth_max(ca.fabs(vx), SLIP_SPEED_FLOOR, 0.1)
+
+
 def _parallel_axis(r: np.ndarray) -> np.ndarray:
     return float(r @ r) * np.eye(3) - np.outer(r, r)
 
@@ -149,7 +154,7 @@ class MultibodyCar:
         kappa, alpha = [], []
         for c in CORNERS:
             k = contacts[c]
-            speed = smooth_max(ca.fabs(k["vx"]), SLIP_SPEED_FLOOR, 0.1)
+            speed = _slip_speed(k["vx"])
             kappa.append((k["spin"] * self.car.tyres[c].radius - k["vx"]) / speed)
             alpha.append(-ca.atan(k["vy"] / speed))
         return kappa, alpha
@@ -164,11 +169,13 @@ class MultibodyCar:
             out[c] = p.tyre_vertical_stiffness * delta + on * p.tyre_vertical_damping * contact["deflection_rate"]
         return out
 
-    def external_forces(self, q: Any, v: Any, slips: Any = None, road: dict[str, Any] | None = None) -> list[Any]:
+    def external_forces(self, q: Any, v: Any, slips: Any = None, road: dict[str, Any] | None = None,
+                        contacts: dict[str, dict[str, Any]] | None = None) -> list[Any]:  # fmt: skip
         """The tyres' spatial forces on the wheels (body coordinates; radial only without ``slips``, else with
-        the Tyre component's combined-slip forces at the transient slips) and the aero loads on the chassis."""
+        the Tyre component's combined-slip forces at the transient slips) and the aero loads on the chassis;
+        ``contacts``: :meth:`tyre_contacts` at ``(q, v, road)`` when the caller has them."""
         f_ext: list[Any] = [None] * len(self.tree.links)
-        contacts = self.tyre_contacts(q, v, road)
+        contacts = contacts or self.tyre_contacts(q, v, road)
         normal = self.tyre_normal_forces(q, v, contacts)
         for i, c in enumerate(CORNERS):
             contact = contacts[c]
@@ -232,10 +239,11 @@ class MultibodyCar:
         at = ca.DM([self.mass_centre[0], self.mass_centre[1], 0.0])
         return ca.vertcat(moment + ca.cross(at, force), force)
 
-    def applied_torques(self, q: Any, v: Any, controls: Any) -> Any:
+    def applied_torques(self, q: Any, v: Any, controls: Any, spin: dict[str, Any] | None = None) -> Any:
         """Joint forces of the driver's controls ``(steering-wheel angle (rad), throttle 0-1, brake 0-1)``:
         the steering servo on the knuckles, the power-limited drive shared by the rear wheels (the locked
-        differential is the element coupling their spins) and the brakes at the paper's balance."""
+        differential is the element coupling their spins) and the brakes at the paper's balance. ``spin``: the
+        wheels' forward spin rates (rad/s) when the caller has them (:meth:`tyre_contacts`)."""
         p, pt = self.params, self.car.powertrain.params
         tree = self.tree
         tau = [0] * tree.nv
@@ -244,7 +252,9 @@ class MultibodyCar:
             knuckle = tree.links[tree.index(f"knuckle_{c}")]
             angle, rate = q[knuckle.q_index.start], v[knuckle.v_index.start]
             tau[knuckle.v_index.start] = STEER_SERVO[0] * (steer - angle) - STEER_SERVO[1] * rate
-        spin = {c: -tree.velocities(q, v)[self.wheels[c]][1] for c in CORNERS}
+        if spin is None:
+            velocities = tree.velocities(q, v)
+            spin = {c: -velocities[self.wheels[c]][1] for c in CORNERS}
         rear_spin = smooth_max((spin["rr"] + spin["rl"]) / 2, 1.0, 0.1)
         drive = ca.fmin(controls[1] * pt.p_max / rear_spin, p.max_drive_torque)
         brake = controls[2] * p.brake_torque_max
@@ -266,15 +276,12 @@ class MultibodyCar:
         contacts = self.tyre_contacts(q, v, road)
         k_kin, a_kin = self.kinematic_slips(contacts)
         p = self.params
-        slip_rates = []
-        for i, c in enumerate(CORNERS):
-            speed = smooth_max(ca.fabs(contacts[c]["vx"]), SLIP_SPEED_FLOOR, 0.1)
-            slip_rates.append(speed / p.relaxation_length_x * (k_kin[i] - kappa[i]))
-        for i, c in enumerate(CORNERS):
-            speed = smooth_max(ca.fabs(contacts[c]["vx"]), SLIP_SPEED_FLOOR, 0.1)
-            slip_rates.append(speed / p.relaxation_length_y * (a_kin[i] - alpha[i]))
-        f_ext = self.external_forces(q, v, (kappa, alpha), road)
-        acc = self.tree.dynamics(q, v, self.applied_torques(q, v, controls), f_ext)
+        speeds = [_slip_speed(contacts[c]["vx"]) for c in CORNERS]
+        slip_rates = [speeds[i] / p.relaxation_length_x * (k_kin[i] - kappa[i]) for i in range(4)]
+        slip_rates += [speeds[i] / p.relaxation_length_y * (a_kin[i] - alpha[i]) for i in range(4)]
+        f_ext = self.external_forces(q, v, (kappa, alpha), road, contacts)
+        tau = self.applied_torques(q, v, controls, {c: contacts[c]["spin"] for c in CORNERS})
+        acc = self.tree.dynamics(q, v, tau, f_ext)
         return ca.vertcat(self.tree.configuration_rate(q, v), acc, *slip_rates)
 
     def accelerations(self, q: Any, v: Any, tau: Any) -> Any:

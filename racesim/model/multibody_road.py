@@ -96,17 +96,16 @@ def rate_function(car: Any, road: SurfaceRoad) -> ca.Function:
     tangent and relaxes (10 1/s) onto the chassis' projected ``s``. ``u`` is (steering-wheel angle, throttle,
     brake)."""
     tree = car.tree
-    assert tuple(CORNERS) == CORNER_ORDER
     n_state = tree.nq + tree.nv + car.n_slips
     q = ca.SX.sym("q", tree.nq)
     centres = car.wheel_centres(q)
     chassis_origin = tree.placements(q)[0].r
-    points_fn = ca.Function("wheel_points", [q], [ca.horzcat(*[centres[c] for c in CORNER_ORDER]), chassis_origin])
+    points_fn = ca.Function("wheel_points", [q], [ca.horzcat(*[centres[c] for c in CORNERS]), chassis_origin])
     x = ca.SX.sym("x", n_state)
     u = ca.SX.sym("u", 3)
     P = ca.SX.sym("road_points", 3, 5)
     N = ca.SX.sym("road_normals", 3, 5)
-    plane = {c: {"point": P[:, i], "normal": N[:, i]} for i, c in enumerate(CORNER_ORDER)}
+    plane = {c: {"point": P[:, i], "normal": N[:, i]} for i, c in enumerate(CORNERS)}
     plane["chassis"] = {"point": P[:, 4], "normal": N[:, 4]}
     sx_rates = ca.Function("mb_rates", [x, u, P, N], [car.rates(x, u, plane)])
     chassis_velocity = ca.Function("chassis_velocity", [x], [ca.mtimes(tree.placements(x[: tree.nq])[0].rotation,
@@ -122,10 +121,6 @@ def rate_function(car: Any, road: SurfaceRoad) -> ca.Function:
     dx = sx_rates(X[:n_state], U, points, normals)
     ds = ca.dot(chassis_velocity(X[:n_state]), under[4]["tangent"]) + 10.0 * (under[4]["s"] - s_car)
     return ca.Function("mb_road_rates", [X, U], [ca.vertcat(dx, ds)], ["x", "u"], ["dx"])
-
-
-#: the corner order of the car's tyres (racesim.chassis.CORNERS)
-CORNER_ORDER = ("fr", "fl", "rr", "rl")
 
 
 def quaternion(R: np.ndarray) -> np.ndarray:

@@ -14,10 +14,12 @@ from typing import Any
 import casadi as ca
 
 
-def rk4_step(tree: Any, rate: Callable[[Any], Any], h: float, n_extra: int = 0, name: str = "rk4_step") -> ca.Function:
-    """``x -> x(t + h)`` for ``x = (q, v, extra)`` of ``tree`` (``n_extra`` extra states), RK4 with step ``h`` (s)."""
+def rk4_step(tree: Any, rate: Callable[[Any], Any], h: float, n_extra: int = 0, name: str = "rk4_step",
+             symbol: Any = ca.SX) -> ca.Function:  # fmt: skip
+    """``x -> x(t + h)`` for ``x = (q, v, extra)`` of ``tree`` (``n_extra`` extra states), RK4 with step ``h`` (s);
+    ``symbol`` ``ca.MX`` for a rate that calls MX-only pieces (track splines)."""
     nq = tree.nq
-    x = ca.SX.sym("x", nq + tree.nv + n_extra)
+    x = symbol.sym("x", nq + tree.nv + n_extra)
     f = ca.Function("rate", [x], [rate(x)])
     k1 = f(x)
     k2 = f(x + h / 2 * k1)

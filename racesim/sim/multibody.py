@@ -23,6 +23,7 @@ import numpy as np
 
 from racesim.chassis import CORNERS
 from racesim.model.multibody_road import SurfaceRoad, rate_function, state_on_road
+from racesim.multibody.integrate import rk4_step
 
 #: feedback gains of the steering (rad per m, per m s, per rad, per rad/s) and speed (per m/s, per m) loops
 GAINS = {"n": 0.02, "n_integral": 0.004, "chi": 0.3, "yaw_rate": 0.05, "speed": 0.5, "speed_integral": 0.2}
@@ -43,6 +44,15 @@ class LapResult:
     stop_reason: str
     #: the car's state (q, v, slips) and ``s_car`` at each sample
     states: np.ndarray = attrs.field(factory=lambda: np.zeros((0, 0)))
+
+
+def straight_line_controls(car: Any, x: Any, throttle: Any, brake: Any) -> Any:
+    """Controls that hold the car on the world x axis of a flat road (the asymmetric car turns left with the
+    wheel straight): steering on its yaw angle, lateral position and yaw rate; ``throttle``, ``brake`` as given."""
+    nq = car.tree.nq
+    psi, _, y = car.heading(x[:nq])
+    steer = -(0.5 * psi + 0.01 * y + 0.05 * x[nq + 5])
+    return ca.vertcat(steer * car.params.rack_ratio, throttle, brake)
 
 
 def _periodic(name: str, s: np.ndarray, values: np.ndarray, length: float) -> ca.Function:
@@ -86,13 +96,7 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     pedal = g["speed"] * speed_error + g["speed_integral"] * X[-1]
     U = ca.vertcat(steer * car.params.rack_ratio, ca.fmin(ca.fmax(pedal, 0), 1), ca.fmin(ca.fmax(-pedal, 0), 1))
     closed = ca.Function("closed_loop", [X], [ca.vertcat(f(X[: n_state + 1], U), n_error, speed_error)])
-    k1 = closed(X)
-    k2 = closed(X + h / 2 * k1)
-    k3 = closed(X + h / 2 * k2)
-    k4 = closed(X + h * k3)
-    xn = X + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    normalise = ca.Function("normalise", [q_sx], [tree.normalise(q_sx)])
-    step = ca.Function("mb_lap_step", [X], [ca.vertcat(normalise(xn[:nq]), xn[nq:])])
+    step = rk4_step(tree, closed, h, n_extra=car.n_slips + 3, name="mb_lap_step", symbol=ca.MX)
     chunk = step.mapaccum("mb_lap_chunk", steps_per_call)
     if jit:
         from racesim.sim.compile import compiled

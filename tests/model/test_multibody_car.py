@@ -103,24 +103,12 @@ def test_the_shipped_multibody_file_holds_the_defaults_and_a_car_can_name_it(car
         car_from_mapping({**car.to_mapping(), "multibody": {"wheel_mass": -1.0}}, file=str(path))
 
 
-def _straight_line_driver(mb):
-    """Steering that holds the car on the x axis (the asymmetric car turns left with the wheel straight)."""
-    nq = mb.tree.nq
-
-    def controls(x, throttle, brake):
-        q, v = x[:nq], x[nq : nq + mb.tree.nv]
-        psi, _, y = mb.heading(q)
-        steer = -(0.5 * psi + 0.01 * y + 0.05 * v[5])
-        return ca.vertcat(steer * mb.params.rack_ratio, throttle, brake)
-
-    return controls
-
-
 def _top_speed(car, data) -> tuple[float, float]:
     """Full throttle on a flat straight from 85 m/s for 45 s: the final speed (m/s) and rear ride height (m)."""
     mb = build(car, data)
-    controls = _straight_line_driver(mb)
-    step = rk4_step(mb.tree, lambda x: mb.rates(x, controls(x, 1.0, 0.0)), 1e-3, n_extra=mb.n_slips)
+    from racesim.sim.multibody import straight_line_controls
+
+    step = rk4_step(mb.tree, lambda x: mb.rates(x, straight_line_controls(mb, x, 1.0, 0.0)), 1e-3, n_extra=mb.n_slips)
     x = mb.rolling_state(85.0)  # from the rest posture: a start near top speed slams the car down
     chunk = step.mapaccum("chunk", 1000)
     speeds = []
@@ -244,7 +232,8 @@ def test_on_a_banked_ring_the_road_contact_finds_the_paper_models_steady_corner(
 
     from racesim.drivers.path_following import PathFollowing, PathFollowingParams
     from racesim.model import CarOnTrack
-    from racesim.model.multibody_road import SurfaceRoad, rate_function, state_on_road, tyre_loads
+    from racesim.model.multibody_road import SurfaceRoad, tyre_loads
+    from racesim.sim.multibody import drive_lap
     from racesim.sim.options import SimulationOptions
     from racesim.sim.simulator import Simulator
     from tests.model.test_car_on_track import ring
@@ -260,33 +249,16 @@ def test_on_a_banked_ring_the_road_contact_finds_the_paper_models_steady_corner(
     )  # fmt: skip
     mb = build(car, data)
     road = SurfaceRoad(surface)
-    f = rate_function(mb, road)
     nq, nv = mb.tree.nq, mb.tree.nv
     n_state = nq + nv + mb.n_slips
-    X = ca.MX.sym("x", n_state + 3)  # the car, s_car, and two integrators of the driver
-    q_sx = ca.SX.sym("q", nq)
-    frame = ca.Function("frame", [q_sx], [mb.tree.placements(q_sx)[0].rotation, mb.tree.placements(q_sx)[0].r])
-    R, origin = frame(X[:nq])
-    under = road.under(origin, X[n_state])
-    lateral = ca.cross(under["normal"], under["tangent"])
-    heading_error = ca.atan2(ca.dot(R[:, 0], lateral), ca.dot(R[:, 0], under["tangent"]))
-    wz_ref = paper["omega_z"]  # feed-forward of the yaw rate: the steady state itself is free
-    steer = -(0.02 * under["n"] + 0.004 * X[-2] + 0.3 * heading_error + 0.05 * (X[nq + 5] - wz_ref))
-    pedal = 0.5 * (V - X[nq]) + 0.2 * X[-1]
-    U = ca.vertcat(steer * mb.params.rack_ratio, ca.fmin(ca.fmax(pedal, 0), 1), ca.fmin(ca.fmax(-pedal, 0), 1))
-    closed = ca.Function("closed", [X], [ca.vertcat(f(X[: n_state + 1], U), under["n"], V - X[nq])])
-    h = 1e-3
-    k1 = closed(X)
-    k2 = closed(X + h / 2 * k1)
-    k3 = closed(X + h / 2 * k2)
-    k4 = closed(X + h * k3)
-    xn = X + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    normalise = ca.Function("normalise", [q_sx], [mb.tree.normalise(q_sx)])
-    step = ca.Function("step", [X], [ca.vertcat(normalise(xn[:nq]), xn[nq:])])
-    chunk = step.mapaccum("chunk", 1000)
-    x = np.r_[state_on_road(mb, road, 0.0, 0.0, V, wz_ref), 0.0, 0.0]
-    for _ in range(10):
-        x = np.asarray(chunk(x)[:, -1]).ravel()
+    # the lap driver on a constant reference: the centre line at V, no steer feed-forward; the yaw rate is
+    # fed forward from the paper's trim, the steady state itself is free (the line's integral sets the steer)
+    s = np.linspace(0.0, surface.length, 64, endpoint=False)
+    reference = {"s": s, "u": np.full_like(s, V), "n": 0 * s, "chi": 0 * s, "delta": 0 * s,
+                 "omega_z": np.full_like(s, paper["omega_z"])}  # fmt: skip
+    result = drive_lap(mb, surface, reference, max_time=10.0)
+    assert result.stop_reason == "max_time"
+    x = result.states[-1]
     q, v = x[:nq], x[nq : nq + nv]
     assert abs(float(ca.DM(road.under(ca.DM(x[:3]), x[n_state])["n"]))) < 0.1  # on the line
     knuckle = mb.tree.links[mb.tree.index("knuckle_fr")].q_index.start
