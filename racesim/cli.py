@@ -36,6 +36,20 @@ class _Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         self.exit(exit_codes.BAD_INPUT, f"{self.prog}: error: {message}\n")
 
+    def parse_known_args(self, args=None, namespace=None):  # noqa: ANN001, ANN201 (argparse's signature)
+        namespace, extras = super().parse_known_args(args, namespace)
+        for action in self._actions:
+            # Python 3.11's argparse drops a value of "--" (``--degree=--``) and stores [] without calling the
+            # option's type; refuse it as that type would have.
+            if action.option_strings and action.nargs is None and action.type is not None:
+                if getattr(namespace, action.dest, None) == [] and action.default != []:
+                    try:
+                        action.type("--")
+                    except argparse.ArgumentTypeError as exc:
+                        self.error(f"argument {'/'.join(action.option_strings)}: {exc}")
+                    self.error(f"argument {'/'.join(action.option_strings)}: expected a value, found '--'")
+        return namespace, extras
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(

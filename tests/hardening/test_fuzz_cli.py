@@ -62,3 +62,13 @@ def test_a_numeric_option_is_read_in_range_or_refused_naming_it(command, option,
         return
     assert isinstance(value, (int, float)) and math.isfinite(value)
     assert action.type(repr(value) if isinstance(value, float) else str(value)) == value  # a round trip
+
+
+@pytest.mark.parametrize(("command", "option", "action"), OPTIONS, ids=[f"{c} {o}" for c, o, _ in OPTIONS])
+def test_a_double_dash_value_is_refused_naming_the_option(command, option, action, capsys):
+    """``--degree=--``: Python 3.11's argparse drops the value and stores [] without calling the type."""
+    with pytest.raises(SystemExit) as stop:
+        build_parser().parse_args([command, "x.yaml", f"{option}=--"])
+    assert stop.value.code == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert f"argument {option}" in last and "found '--'" in last
