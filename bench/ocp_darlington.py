@@ -33,7 +33,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def one(intervals: int, surface: str, warm: bool, jit: bool | None = None) -> dict:
+def one(intervals: int, surface: str, warm: bool, jit: bool | None = None, cold_barrier: str | None = None) -> dict:
     import attrs
 
     from racesim.lap.guess import guess_from_qss
@@ -47,6 +47,8 @@ def one(intervals: int, surface: str, warm: bool, jit: bool | None = None) -> di
     surf = sc.track().surface(surface)
     model = CarOnTrack(car, surf)
     opts = attrs.evolve(sc.section("solver") or SolverOptions(), intervals=intervals, jit=jit)  # the scenario's
+    if cold_barrier is not None:
+        opts = attrs.evolve(opts, cold_barrier=cold_barrier)
     t0 = time.perf_counter()
     guess, qss = guess_from_qss(model, opts.qss_step, opts.guess_line)
     qss_lap = qss.lap_time_s
@@ -99,13 +101,18 @@ def main(argv: list[str] | None = None) -> int:
         help="compile the interval derivatives (cached; see SolverOptions.jit); auto (default): as `racesim solve` "
         "decides (from 600 collocation points when a C compiler is found)",
     )
+    ap.add_argument("--cold-barrier", choices=("auto", "adaptive", "monotone"), default=None,
+                    help="solver.cold_barrier (default: the scenario's, auto)")  # fmt: skip
     ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     jit = {"auto": None, "on": True, "off": False}[args.jit]
     if args.one:
-        print(json.dumps(one(args.intervals[0], args.surface, warm=True, jit=jit)))
+        print(json.dumps(one(args.intervals[0], args.surface, warm=True, jit=jit, cold_barrier=args.cold_barrier)))
         return 0
-    print(f"minimum-lap-time solve, synthetic Darlington, {args.surface} surface, LGR degree 3, jit={args.jit}")
+    print(
+        f"minimum-lap-time solve, synthetic Darlington, {args.surface} surface, LGR degree 3, jit={args.jit}, "
+        f"cold barrier {args.cold_barrier or 'auto'}"
+    )
     head = (
         f"{'N':>5} {'vars':>7} {'build s':>8} {'solve s':>8} {'iters':>6} {'s/iter':>7} {'lap s':>7} "
         f"{'warm s':>7} {'w.iters':>7} {'peak MiB':>9} status"
@@ -113,7 +120,18 @@ def main(argv: list[str] | None = None) -> int:
     print(head)
     for n in args.intervals:
         proc = subprocess.run(
-            [sys.executable, __file__, "--one", "--surface", args.surface, "--intervals", str(n), "--jit", args.jit],
+            [
+                sys.executable,
+                __file__,
+                "--one",
+                "--surface",
+                args.surface,
+                "--intervals",
+                str(n),
+                "--jit",
+                args.jit,
+                *(["--cold-barrier", args.cold_barrier] if args.cold_barrier else []),
+            ],
             capture_output=True,
             text=True,
         )

@@ -36,7 +36,7 @@ class _Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         self.exit(exit_codes.BAD_INPUT, f"{self.prog}: error: {message}\n")
 
-    def parse_known_args(self, args=None, namespace=None):  # noqa: ANN001, ANN201 (argparse's signature)
+    def parse_known_args(self, args=None, namespace=None):  # argparse's signature
         namespace, extras = super().parse_known_args(args, namespace)
         for action in self._actions:
             # Python 3.11's argparse drops a value of "--" (``--degree=--``) and stores [] without calling the

@@ -25,6 +25,7 @@ from racesim.core.fields import (
     text,
 )
 from racesim.core.params import from_mapping, quantity
+from racesim.ocp.casadi_lgr import COLD_BARRIERS
 from racesim.ocp.mesh import continuation_levels
 
 #: Tuned IPOPT settings for the lap problem. Near the optimum the scaled dual infeasibility of
@@ -106,6 +107,16 @@ class SolverOptions:
         valid="`auto`, " + _LEVELS,
         auto=True,
         converter=attrs.converters.optional(continuation_levels),
+    )
+    cold_barrier: str = choice(
+        "IPOPT barrier of a cold start: `adaptive` (Nocedal-Waechter-Waltz, capped at 0.1), `monotone` (IPOPT's "
+        "default), or `auto` (the default): monotone on the first level of a continuation (`coarse_intervals`), "
+        "adaptive on the full mesh. On road courses the monotone barrier sat at 0.1 for 140-170 iterations "
+        "where the adaptive one took 40-60; on Darlington's 60-interval level the adaptive one found an "
+        "optimum from which the 500-interval solve took 187 iterations (90.6 s in all), the monotone one "
+        "23 (18.9 s); on the flat surface the monotone level is slower (66.6 s against 36.2 s, docs/results.md)",
+        COLD_BARRIERS,
+        default="auto",
     )
     refine: bool = flag("hp mesh refinement (Patterson-Hager-Rao) to `mesh_tolerance`", default=False)
     jit: bool | None = flag(

@@ -91,6 +91,8 @@ def make_backend(model: CarOnTrack, opts: SolverOptions, progress: Any, chosen: 
         extra["continuation"] = chosen.continuation
     elif opts.coarse_intervals and "coarse_intervals" in accepts:
         extra["coarse_intervals"] = opts.coarse_intervals
+    if "cold_barrier" in accepts:
+        extra["cold_barrier"] = opts.cold_barrier
     intervals = chosen.mesh.intervals if chosen.mesh is not None else opts.intervals
     return cls(
         model.lap_problem(),

@@ -33,8 +33,9 @@ Force elements
 
 State ``x = (q, v, kappa_c, alpha_c)``; controls ``(steering-wheel angle, throttle 0-1, brake 0-1)``;
 :meth:`MultibodyCar.rates` gives ``dx/dt``. docs/model.md §7.2 lists the checks against the paper's
-model and what is not built yet (the issue's drivers and command, the Darlington lap, the MF 6.1 tyre,
-the recording).
+model and what is not built yet. Any registered Tyre component gives the tyre forces; one with camber
+terms (``uses_camber``, the MF 6.1 tyre of :mod:`racesim.tyres.magic_formula`) gets each wheel's camber
+relative to the road normal.
 """
 
 from __future__ import annotations
@@ -182,7 +183,12 @@ class MultibodyCar:
             force = -normal[c] * contact["normal"]  # off the road (the normal points down)
             if slips is not None:
                 kappa, alpha = slips
-                tyre = self.car.tyres[c].forces(kappa[i], alpha[i], -normal[c])
+                component = self.car.tyres[c]
+                if component.uses_camber:  # the wheel's lean from the road normal, top to the right positive
+                    camber = ca.asin(ca.dot(contact["pose"].rotation[:, 1], contact["normal"]))
+                    tyre = component.forces_cambered(kappa[i], alpha[i], -normal[c], camber)
+                else:
+                    tyre = component.forces(kappa[i], alpha[i], -normal[c])
                 force = force + tyre.fx * contact["l"] + tyre.fy * contact["t"]
             X = contact["pose"]
             f_ext[self.wheels[c]] = point_force(X, X.point(contact["contact"]), force)

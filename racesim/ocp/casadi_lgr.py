@@ -90,6 +90,14 @@ PRIMAL_START_OPTIONS: dict[str, Any] = {"ipopt.mu_strategy": "adaptive", "ipopt.
 #: the initial 0.1: uncapped (1e5) it rose to 6e4 on Austin and the Hessian needed 1e8 of regularisation,
 #: the iterate crawling; capped, the same start was feasible after 120 iterations
 COLD_START_OPTIONS: dict[str, Any] = {"ipopt.mu_strategy": "adaptive", "ipopt.mu_max": 0.1}
+#: cold start on the first level of a continuation ladder (a coarse mesh, solved only to start the next):
+#: IPOPT's own monotone barrier. On Darlington (60 then 120 intervals, then 500, curved) the adaptive barrier
+#: took 225 + 59 + 187 iterations, 90.6 s in all, to J 29.3802; the monotone one 199 + 75 + 23, 18.9 s, to
+#: J 29.3214: its coarse optimum is one from which the fine mesh converges in a few iterations. On the flat
+#: surface it is slower (66.6 s against 36.2 s: 375 iterations on the 60-interval level against 309)
+COARSE_COLD_START_OPTIONS: dict[str, Any] = {"ipopt.mu_strategy": "monotone"}
+#: ``cold_barrier`` values: ``auto`` is monotone on a continuation level, adaptive on the full mesh
+COLD_BARRIERS = ("auto", "adaptive", "monotone")
 
 #: iteration limit of a continuation level: it only makes a start for the next mesh, so a level that has
 #: not converged by then hands its best iterate on instead of spending the solve's whole limit (a
@@ -141,6 +149,7 @@ class CasadiLGR(OCPBackend):
         derivatives: str = "interval",
         coarse_intervals: int | Sequence[int] = 0,
         continuation: Sequence[Mesh] | None = None,
+        cold_barrier: str = "auto",
     ) -> None:
         super().__init__(problem, transcription=transcription, refinement=refinement, options=options,
                          progress=progress)  # fmt: skip
@@ -150,6 +159,10 @@ class CasadiLGR(OCPBackend):
         if derivatives not in ("interval", "casadi"):
             raise ValueError(f"derivatives must be 'interval' or 'casadi', not {derivatives!r}")
         self.derivatives = derivatives
+        if cold_barrier not in COLD_BARRIERS:
+            raise ValueError(f"cold_barrier must be one of {', '.join(COLD_BARRIERS)}, not {cold_barrier!r}")
+        #: IPOPT barrier of a cold start (:data:`COLD_BARRIERS`)
+        self.cold_barrier = cold_barrier
         #: continuation of a cold start: uniform interval counts solved in turn before the mesh (empty: off)
         self.coarse_intervals = continuation_levels(coarse_intervals)
         #: explicit continuation meshes (e.g. graded like the mesh), used instead of ``coarse_intervals``
@@ -171,8 +184,13 @@ class CasadiLGR(OCPBackend):
     def default_options(self) -> dict[str, Any]:
         return dict(IPOPT_DEFAULTS) if self.nlp_solver == "ipopt" else {"print_time": False}
 
-    def cold_options(self) -> dict[str, Any]:
-        return dict(COLD_START_OPTIONS) if self.nlp_solver == "ipopt" else {}
+    def cold_options(self, level: bool = False) -> dict[str, Any]:
+        """IPOPT options of a cold start: :data:`COARSE_COLD_START_OPTIONS` on a continuation ``level`` unless
+        ``cold_barrier`` says otherwise, else :data:`COLD_START_OPTIONS`."""
+        if self.nlp_solver != "ipopt":
+            return {}
+        monotone = self.cold_barrier == "monotone" or (self.cold_barrier == "auto" and level)
+        return dict(COARSE_COLD_START_OPTIONS if monotone else COLD_START_OPTIONS)
 
     def warm_options(self, with_duals: bool) -> dict[str, Any]:
         if self.nlp_solver != "ipopt":
@@ -251,7 +269,7 @@ class CasadiLGR(OCPBackend):
         for number, coarse in enumerate(levels, start=1):
             self._say(f"continuation {number} of {len(levels)}: {self._describe(coarse)}")
             start = self._solve_on(coarse, guess if warm_start is None else None, warm_start, p,
-                                   max_iter=CONTINUATION_MAX_ITER)  # fmt: skip
+                                   max_iter=CONTINUATION_MAX_ITER, level=True)  # fmt: skip
             history.append(_pass_record(start))
             done.append(start)
             if start.incomplete:
@@ -370,10 +388,12 @@ class CasadiLGR(OCPBackend):
         p = np.asarray(self.problem.parameters if parameters is None else parameters, dtype=float).reshape(-1)
         return self._solve_on(mesh, guess, warm_start, p)
 
-    def _start(self, nlp: LGRTranscription, guess: InitialGuess | None, warm: OCPSolution | None) -> dict[str, Any]:
+    def _start(
+        self, nlp: LGRTranscription, guess: InitialGuess | None, warm: OCPSolution | None, level: bool = False
+    ) -> dict[str, Any]:
         if warm is None:
             X, U, Z = guess_on_mesh(self.problem, nlp.mesh, guess)
-            return {"x0": nlp.pack(X, U, Z), "options": self.cold_options()}
+            return {"x0": nlp.pack(X, U, Z), "options": self.cold_options(level)}
         duals = self.warm_duals and warm.lam_x is not None and warm.lam_g is not None
         if warm.mesh.same_as(nlp.mesh) and warm.w is not None:
             start: dict[str, Any] = {"x0": warm.w}
@@ -410,11 +430,12 @@ class CasadiLGR(OCPBackend):
         *,
         max_iter: int | None = None,
         extra: Mapping[str, Any] | None = None,
+        level: bool = False,
     ) -> OCPSolution:
         """One NLP solve on ``mesh``; ``max_iter`` caps the iterations below the backend's own limit, ``extra``
-        options go over the start's (for a restart: :data:`RESTART_OPTIONS`)."""
+        options go over the start's (for a restart: :data:`RESTART_OPTIONS`); ``level``: a continuation level."""
         nlp = self.transcribe(mesh)
-        start = self._start(nlp, guess, warm)
+        start = self._start(nlp, guess, warm, level)
         options = {**self.default_options(), **start.pop("options"), **self.options}
         if extra and self.nlp_solver == "ipopt":
             options.update(extra)

@@ -33,6 +33,14 @@ class Tyre(Component):
         """Wheel-frame forces for slip ratio ``kappa`` (-), slip angle ``alpha`` (rad) and
         signed normal load ``fz`` (N, negative in contact). Floats or CasADi symbols."""
 
+    #: whether :meth:`forces_cambered` uses the camber (the multibody car passes it to every tyre)
+    uses_camber = False
+
+    def forces_cambered(self, kappa: Any, alpha: Any, fz: Any, camber: Any) -> TyreForces:
+        """:meth:`forces` at camber ``camber`` (rad: the wheel's rotation about its forward axis, top to the
+        right positive, relative to the road normal). A tyre without camber terms (the paper's) ignores it."""
+        return self.forces(kappa, alpha, fz)
+
     @property
     def radius(self) -> Any:
         """Rolling radius, m (Table A2 ``R_ij``)."""

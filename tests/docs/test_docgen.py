@@ -47,21 +47,24 @@ def _table_rows(text: str, heading: str) -> dict[str, list[str]]:
 
 def _check_class_table(text: str, heading: str, cls: type) -> None:
     rows = _table_rows(text, heading)
+    assert list(rows) == [f.name for f in attrs.fields(cls) if params.declared_info(f) is not None]
     fields = [f for f in attrs.fields(cls) if params.field_info(f) is not None]
-    assert list(rows) == [f.name for f in fields]
     for f in fields:
         info = params.field_info(f)
         cells = rows[f.name]
         assert cells[2] == (info["units"] or "-")
         if f.default is attrs.NOTHING:
             assert cells[3] == "required"
+        elif info["auto"]:
+            assert cells[3] == "`auto`"
         else:  # the printed default reads back to the same number(s)
             printed = [float(v) for v in cells[3].strip("[]").split(",")]
             expected = list(f.default) if isinstance(f.default, tuple) else [f.default]
             assert printed == expected
+        span = cells[4].removeprefix("`auto`, or ") if info["auto"] else cells[4]
         if info["lower"] is not None:
-            lo = float(cells[4][1:].split(",")[0])
-            assert lo == info["lower"] and cells[4][0] == ("(" if info["lower_open"] else "[")
+            lo = float(span[1:].split(",")[0])
+            assert lo == info["lower"] and span[0] == ("(" if info["lower_open"] else "[")
         if info["angle"]:
             assert f"`{f.name}_deg`" in cells[0]
 

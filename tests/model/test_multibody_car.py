@@ -201,12 +201,10 @@ def _transfers(trim, car) -> tuple[float, float, float]:
     return front, rear, front * car.chassis.w_f + rear * car.chassis.w_r
 
 
-def test_steady_cornering_agrees_with_the_paper_model_where_their_physics_do(car) -> None:
-    """On a flat 250 m ring at 45 m/s (0.83 g): with tyres ten times stiffer, wheels of almost no inertia and no
-    kinematic track change or camber gain, the multibody car's steer, side-slip and axle load transfers are the
-    paper model's trim within 3 %. Given the Cup wheels' spin inertia, the spinning wheels' gyroscopic moment
-    ``sum I Omega |omega_z|`` (the paper neglects wheel inertia) adds roll moment: the transfer moment grows
-    by that gyroscopic moment within 15 %."""
+def _rigid_ring_agrees_with_the_paper_model(car) -> tuple[MultibodyCarData, dict]:
+    """The multibody car with tyres ten times stiffer, wheels of almost no inertia and no kinematic track
+    change or camber gain, and the paper model, round the flat ring: steer, side-slip and the axle load
+    transfers within 3 %. Returns that reduced data and the multibody trim."""
     paper = _paper_ring_trim(car)
     rigid = attrs.evolve(
         MultibodyCarData(), tyre_vertical_stiffness=3.5e6, wheel_spin_inertia=0.05, drivetrain_inertia=0.0,
@@ -217,6 +215,16 @@ def test_steady_cornering_agrees_with_the_paper_model_where_their_physics_do(car
     assert close["sideslip"] == pytest.approx(paper["sideslip"], rel=3e-2)
     for ours, theirs in zip(_transfers(close, car), _transfers(paper, car)):
         assert ours == pytest.approx(theirs, rel=3e-2)
+    return rigid, close
+
+
+def test_steady_cornering_agrees_with_the_paper_model_where_their_physics_do(car) -> None:
+    """On a flat 250 m ring at 45 m/s (0.83 g): with tyres ten times stiffer, wheels of almost no inertia and no
+    kinematic track change or camber gain, the multibody car's steer, side-slip and axle load transfers are the
+    paper model's trim within 3 %. Given the Cup wheels' spin inertia, the spinning wheels' gyroscopic moment
+    ``sum I Omega |omega_z|`` (the paper neglects wheel inertia) adds roll moment: the transfer moment grows
+    by that gyroscopic moment within 15 %."""
+    rigid, close = _rigid_ring_agrees_with_the_paper_model(car)
     spinning = _multibody_ring_trim(car, attrs.evolve(rigid, wheel_spin_inertia=2.1))
     gyroscopic = 2.1 * sum(abs(w) for w in spinning["spins"].values()) * abs(spinning["omega_z"])
     extra = _transfers(spinning, car)[2] - _transfers(close, car)[2]
@@ -330,3 +338,13 @@ def test_the_recording_holds_every_body_as_its_own_entity(tmp_path, car) -> None
         assert summary[f"/runs/multibody/bodies/{link.body.name}/shape"]["static_rows"] == 1
     for name in ("speed", "steer", "travel/fr", "slip_angle/rl"):
         assert summary[f"/runs/multibody/series/{name}"]["rows"] == 10
+
+
+def test_with_mf61_tyres_from_tir_files_both_car_models_find_the_same_steady_corner() -> None:
+    """The same Tyre component in both car models: with the MF 6.1 tyres of cars/nascar_cup_mf61.yaml (read
+    from .tir files), the multibody car with the reduced data of the flat-ring test and the paper model
+    round the flat 250 m ring at 45 m/s agree on steer, side-slip and the axle load transfers within 3 %, as
+    they do with the paper's tyres."""
+    car = load_car(ROOT / "cars" / "nascar_cup_mf61.yaml")
+    assert all(car.tyres[c].key == "mf61" for c in CORNERS)
+    _rigid_ring_agrees_with_the_paper_model(car)

@@ -265,7 +265,7 @@ def test_an_interrupt_while_the_next_mesh_is_built_keeps_the_finished_level(monk
 
     monkeypatch.setattr(backend, "transcribe", interrupted_on_the_fine_mesh)
     sol = backend.solve()
-    coarse = CasadiLGR(pb, transcription=Radau(4, 10)).solve()
+    coarse = CasadiLGR(pb, transcription=Radau(4, 10), cold_barrier="monotone").solve()  # as a first level starts
     assert sol.incomplete and not sol.converged and sol.status == "interrupted"
     assert sol.mesh.intervals == 10 and sol.J == pytest.approx(coarse.J, rel=1e-8)
     assert [h["intervals"] for h in sol.history] == [10] and sol.iterations == sol.history[0]["iterations"]
