@@ -17,6 +17,16 @@ tyre_vertical_damping: 600.0
 # about 30 % of critical on each corner's sprung share
 damper_front: 6000.0
 damper_rear: 5000.0
+# linear dampers by default; a characteristic at the wheel replaces the rate, for example a digressive one
+# with stiffer rebound (speeds and forces increasing, through [0, 0]):
+# damper_curve_front: [[-0.5, -4000], [-0.05, -900], [0, 0], [0.05, 450], [0.5, 1800]]
+# bump and rebound stops (a urethane stop about 3000 lb/in): about 2 in of front and 3 in of rear bump
+# travel from the set-up; the Darlington laps at 90-97 % of the optimal speeds use 26-31 mm front and
+# 56-64 mm rear, so they touch only nearer the limit
+bump_stop_stiffness: 5.0e5
+bump_stop_gap_front: 0.05
+bump_stop_gap_rear: 0.075
+rebound_gap: 0.06
 # the Appendix 5 set-up carries the car on its four corner springs: no bars
 anti_roll_bar_front: 0.0
 anti_roll_bar_rear: 0.0

@@ -8,9 +8,34 @@ these unsprung parts (:mod:`racesim.model.multibody_car`). A car file names it u
 
 from __future__ import annotations
 
+import itertools
+from typing import Any
+
 import attrs
 
+from racesim.core.fields import FieldError, custom, finite, is_number
 from racesim.core.params import quantity
+
+_CURVE_VALID = "a list of at least two [speed m/s, force N] pairs, both strictly increasing, with [0, 0] among them"
+
+
+def damper_curve(value: Any) -> tuple[tuple[float, float], ...]:
+    """A damper characteristic from a file: ``[[speed, force], ...]`` (m/s, N at the wheel), speeds and forces
+    strictly increasing (the Curve's spline needs it, and a damper never pushes with the motion), through
+    ``[0, 0]`` (no force at rest, so the static state is the set-up's)."""
+    if not isinstance(value, (list, tuple)) or len(value) < 2:
+        raise FieldError("wrong type", _CURVE_VALID)
+    points = []
+    for i, pair in enumerate(value):
+        if not isinstance(pair, (list, tuple)) or len(pair) != 2 or not all(is_number(v) and finite(v) for v in pair):
+            raise FieldError("bad value", "a [speed m/s, force N] pair of finite numbers").at(str(i))
+        points.append((float(pair[0]), float(pair[1])))
+    for (x0, y0), (x1, y1) in itertools.pairwise(points):
+        if x1 <= x0 or y1 <= y0:
+            raise FieldError("not monotonic", _CURVE_VALID)
+    if (0.0, 0.0) not in points:
+        raise FieldError("bad value", _CURVE_VALID)
+    return tuple(points)
 
 
 @attrs.frozen
@@ -50,6 +75,37 @@ class MultibodyCarData:
     damper_rear: float = quantity(
         "N s/m", "rear damper rate at the wheel (about 30 % of critical on the rear corner)", default=5000.0,
         lower=0.0,
+    )  # fmt: skip
+    damper_curve_front: tuple[tuple[float, float], ...] | None = custom(
+        "front damper characteristic at the wheel, `[[speed m/s, force N], ...]` (bump positive; a cubic spline "
+        "through the points, linear beyond): replaces `damper_front` when given (default none: the linear rate)",
+        damper_curve,
+        kind="table",
+        valid=_CURVE_VALID,
+        default=None,
+    )
+    damper_curve_rear: tuple[tuple[float, float], ...] | None = custom(
+        "rear damper characteristic at the wheel, as `damper_curve_front`; replaces `damper_rear`",
+        damper_curve,
+        kind="table",
+        valid=_CURVE_VALID,
+        default=None,
+    )
+    bump_stop_stiffness: float = quantity(
+        "N/m", "rate of the bump and rebound stops on each suspension travel (a urethane bump stop about "
+        "3000 lb/in; 0: no stops)", default=5.0e5, lower=0.0,
+    )  # fmt: skip
+    bump_stop_gap_front: float = quantity(
+        "m", "front bump travel from the set-up before the stop (about 2 in: a Cup car's front reaches its stops "
+        "only near the limit; the Darlington laps at 90-97 % of the optimal speeds use 26-31 mm)", default=0.05, lower=0.0, lower_open=True,
+    )  # fmt: skip
+    bump_stop_gap_rear: float = quantity(
+        "m", "rear bump travel before the stop (about 3 in; the Darlington laps at 90-97 % use 56-64 mm)", default=0.075,
+        lower=0.0, lower_open=True,
+    )  # fmt: skip
+    rebound_gap: float = quantity(
+        "m", "droop travel from the set-up before the rebound stop (the damper's extension limit), front and rear",
+        default=0.06, lower=0.0, lower_open=True,
     )  # fmt: skip
     anti_roll_bar_front: float = quantity(
         "N/m", "front anti-roll bar rate per metre of travel difference (0: none; the Appendix 5 set-up "

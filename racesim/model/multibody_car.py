@@ -50,7 +50,7 @@ from racesim.car import Car
 from racesim.chassis import CORNERS
 from racesim.core.smooth import smooth_max
 from racesim.multibody import Body, Curve, CurveJoint, FreeFlyer, MultibodyTree, Revolute, Transform
-from racesim.multibody.forces import AntiRollBar, JointCoupling, JointDamper, JointSpring
+from racesim.multibody.forces import AntiRollBar, BumpStop, JointCoupling, JointDamper, JointSpring
 from racesim.multibody.spatial import rotation
 from racesim.multibody.tree import point_force
 from racesim.multibody_data import MultibodyCarData
@@ -431,9 +431,18 @@ def build(car: Car, params: MultibodyCarData | None = None, *, driver: bool = Tr
         wheels[c] = tree.add(Body(f"wheel_{c}", p.wheel_mass, inertia=spin_I), Revolute((0, 1, 0)), parent=hub)
         preload = k[i] * (setup.X[i] + setup.p[i]) - unsprung[c] * g  # the sprung share of k (X + p) = M_c g
         tree.add_element(JointSpring(f"carrier_{c}", float(k[i]), preload=float(preload)))
+        curve = p.damper_curve_front if front else p.damper_curve_rear
         damping = p.damper_front if front else p.damper_rear
-        if damping > 0:
+        if curve is not None:
+            speeds, forces = zip(*curve)
+            tree.add_element(JointDamper(f"carrier_{c}", Curve(speeds, forces, monotonic="increasing",
+                                                               name=f"damper_curve_{c}")))  # fmt: skip
+        elif damping > 0:
             tree.add_element(JointDamper(f"carrier_{c}", damping))
+        if p.bump_stop_stiffness > 0:  # the travel coordinate is bump positive, zero at the set-up
+            gap = p.bump_stop_gap_front if front else p.bump_stop_gap_rear
+            tree.add_element(BumpStop(f"carrier_{c}", p.bump_stop_stiffness, upper=gap, lower=-p.rebound_gap,
+                                      smooth=1e-4))  # fmt: skip
     tree.add_element(JointCoupling("wheel_rr", "wheel_rl", p.axle_torsional_stiffness, p.axle_torsional_damping))
     for axle, bar in (("f", p.anti_roll_bar_front), ("r", p.anti_roll_bar_rear)):
         if bar > 0:

@@ -318,6 +318,14 @@ class MultibodyTree:
             total = total + element.potential(self, as_matrix(q), poses)
         return total
 
+    def centre_of_mass(self, q: Any) -> tuple[float, Any]:
+        """The tree's total mass (kg) and mass centre (3, world coordinates, m)."""
+        total, moment = 0.0, ca.DM.zeros(3)
+        for link, X in zip(self.links, self.placements(q)):
+            total += link.body.mass
+            moment = moment + link.body.mass * X.inverse_point(ca.DM(link.body.com))
+        return total, moment / total
+
     def momentum(self, q: Any, v: Any) -> Any:
         """The spatial momentum of the tree in world coordinates at the world origin (N m s, N s)."""
         total = ca.DM.zeros(6)

@@ -5,8 +5,17 @@ The driver is feed-forward from a reference lap (a ``solution.csv`` of the paper
 
 * steering: the reference road-wheel angle less ``k_n (n - n_ref) + k_i int(n - n_ref) + k_chi (chi -
   chi_ref) + k_r (omega_z - omega_ref)``, all at the chassis' own ``s`` (rad; ``n`` in m, ``chi`` the
-  heading from the road's tangent in the road plane, rad);
-* speed: the reference speed times ``speed_scale`` by a PI loop on throttle and brake.
+  heading from the road's tangent in the road plane, rad). The heading gain (0.8) and the line gain
+  (0.04, so a 20 m look-ahead) are what keeps the loop steady at Darlington's speeds: with 0.3 and 0.02 it
+  oscillated above about 70 m/s round the banked 250 m ring (the steer swinging +-40 % at 76 m/s);
+* limit: brake and throttle eased off as the largest slip ratio passes :data:`SLIP_LIMIT` (what a
+  driver feels through the pedal; without it the rear wheels locked under braking into Turn 1 at 95 %);
+* speed: the reference speed times ``speed_scale`` by a PI loop on throttle and brake, over a
+  feed-forward of the force the reference's acceleration needs: ``F = M a_ref + D(u_ref)`` (``a_ref =
+  speed_scale^2 u_ref du_ref/ds``, ``D`` the aero map's drag at the map's mid ride heights) as a share of
+  the drive's force at that speed (``min(T_max / R, P_max / u)``) or of the brakes' (``T_brake / R``).
+  Without it the speed loop lags the braking into the turns: at 95 % of the optimal speeds the car
+  reached Turn 3 2.6 m/s fast and slid off on its front tyres.
 
 The closed loop is one MX step (:func:`racesim.model.multibody_road.rate_function` and the driver), RK4
 at ``h`` seconds, advanced ``steps_per_call`` steps per call; a run stops after one lap, when the chassis
@@ -22,11 +31,15 @@ import casadi as ca
 import numpy as np
 
 from racesim.chassis import CORNERS
+from racesim.core.smooth import smooth_max
 from racesim.model.multibody_road import SurfaceRoad, rate_function, state_on_road
 from racesim.multibody.integrate import rk4_step
 
 #: feedback gains of the steering (rad per m, per m s, per rad, per rad/s) and speed (per m/s, per m) loops
-GAINS = {"n": 0.02, "n_integral": 0.004, "chi": 0.3, "yaw_rate": 0.05, "speed": 0.5, "speed_integral": 0.2}
+GAINS = {"n": 0.04, "n_integral": 0.008, "chi": 0.8, "yaw_rate": 0.05, "speed": 0.5, "speed_integral": 0.2}
+#: slip ratio from which the driver eases off the brakes and the throttle, and the band over which he lets go:
+#: the paper's tyres peak at slip ratios of 0.038-0.051 (Table A3)
+SLIP_LIMIT, SLIP_BAND = 0.04, 0.02
 REFERENCE_COLUMNS = ("s", "u", "n", "chi", "delta", "omega_z")
 
 
@@ -71,6 +84,10 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     length = road.length
     refs = {k: _periodic(f"ref_{k}", reference["s"], np.asarray(reference[k], float), length)
             for k in REFERENCE_COLUMNS[1:]}  # fmt: skip
+    s_ref, u_ref = np.asarray(reference["s"], float), np.asarray(reference["u"], float)
+    ahead, behind = np.r_[s_ref[1:], s_ref[0] + length], np.r_[s_ref[-1] - length, s_ref[:-1]]
+    slope = (np.roll(u_ref, -1) - np.roll(u_ref, 1)) / (ahead - behind)  # central differences round the lap
+    refs["du_ds"] = _periodic("ref_du_ds", s_ref, slope, length)
     tree = car.tree
     nq, nv = tree.nq, tree.nv
     n_state = nq + nv + car.n_slips
@@ -93,8 +110,18 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
         + g["yaw_rate"] * (X[nq + 5] - ref["omega_z"])
     )  # fmt: skip
     speed_error = speed_scale * ref["u"] - X[nq]
-    pedal = g["speed"] * speed_error + g["speed_integral"] * X[-1]
-    U = ca.vertcat(steer * car.params.rack_ratio, ca.fmin(ca.fmax(pedal, 0), 1), ca.fmin(ca.fmax(-pedal, 0), 1))
+    pedal = (
+        _pedal_feed_forward(car, refs, s_wrapped, speed_scale) + g["speed"] * speed_error + g["speed_integral"] * X[-1]
+    )
+    # the driver's feel for the tyres' limit: brake and throttle are eased off as the largest slip ratio passes
+    # SLIP_LIMIT (braking: any wheel; driving: the rear ones), to nothing SLIP_BAND beyond it
+    kappa = X[nq + tree.nv : nq + tree.nv + 4]
+    braking = ca.fmax(ca.fmax(-kappa[0], -kappa[1]), ca.fmax(-kappa[2], -kappa[3]))
+    driving = ca.fmax(kappa[2], kappa[3])
+    ease_brake = ca.fmin(ca.fmax(1 - (braking - SLIP_LIMIT) / SLIP_BAND, 0), 1)
+    ease_throttle = ca.fmin(ca.fmax(1 - (driving - SLIP_LIMIT) / SLIP_BAND, 0), 1)
+    throttle = ease_throttle * ca.fmin(ca.fmax(pedal, 0), 1)
+    U = ca.vertcat(steer * car.params.rack_ratio, throttle, ease_brake * ca.fmin(ca.fmax(-pedal, 0), 1))
     closed = ca.Function("closed_loop", [X], [ca.vertcat(f(X[: n_state + 1], U), n_error, speed_error)])
     step = rk4_step(tree, closed, h, n_extra=car.n_slips + 3, name="mb_lap_step", symbol=ca.MX)
     chunk = step.mapaccum("mb_lap_chunk", steps_per_call)
@@ -130,6 +157,24 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
             break
         x, t = x_next, t_next
     return LapResult(np.asarray(rows), lap_time, reason, np.asarray(states))
+
+
+def _pedal_feed_forward(car: Any, refs: dict[str, ca.Function], s: Any, speed_scale: float) -> Any:
+    """The pedal (throttle positive, brake negative, as a share of full) whose force drives the reference's
+    acceleration at ``s`` against the aero drag (module docstring)."""
+    u = speed_scale * refs["u"](s)
+    du_ds = speed_scale * refs["du_ds"](s)
+    paper = car.car
+    mass = paper.chassis.mass  # with the driver, as the multibody car carries him
+    drag = 0.0
+    if paper.aero is not None:
+        offsets = paper.aero.params.input_offset
+        drag = -paper.aero.loads(u, offsets[0], offsets[1], 0.0, 0.0).f_ax  # f_ax < 0 is drag
+    need = mass * u * du_ds + drag
+    radius = float(np.mean([float(paper.tyres[c].radius) for c in CORNERS]))
+    drive = ca.fmin(car.params.max_drive_torque / radius, paper.powertrain.params.p_max / smooth_max(u, 1.0, 0.1))
+    brake = car.params.brake_torque_max / radius
+    return ca.if_else(need >= 0, need / drive, need / brake)
 
 
 def reference_from_csv(path: Any) -> dict[str, np.ndarray]:

@@ -190,6 +190,10 @@ def test_other_commands_with_bad_files(tmp_path, capsys, command, bad):
         ("wheel_mass: -1.0\n", "multibody.yaml"),  # a value out of range in the car's multibody file
         ("wheel_mass: 31.0\nwheel_mas: 2\n", "multibody.yaml"),  # an unknown key
         (None, "car.yaml: key 'multibody'"),  # the file the car names is not there: the car's key is named
+        # a damper curve that is not monotonic, one without its [0, 0] point, one with a broken pair
+        ("damper_curve_front: [[-1, -3000], [0, 0], [0.1, 900], [0.3, 800]]\n", "key 'damper_curve_front'"),
+        ("damper_curve_rear: [[-1, -3000], [1, 3000]]\n", "key 'damper_curve_rear'"),
+        ("damper_curve_rear: [[-1, -3000], [0, 0], [1]]\n", "key 'damper_curve_rear.2'"),
     ],
 )
 def test_a_bad_multibody_file_behind_a_car(tmp_path, capsys, entry, named):
@@ -208,4 +212,4 @@ def test_a_bad_multibody_file_behind_a_car(tmp_path, capsys, entry, named):
     rc = main(["check", str(car)])
     err = capsys.readouterr().err
     _check_one_line(rc, err)
-    assert named in err and ("wheel_mas" in err or entry is None)
+    assert named in err and ("multibody.yaml" in err or entry is None)

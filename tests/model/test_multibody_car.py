@@ -231,61 +231,106 @@ def test_steady_cornering_agrees_with_the_paper_model_where_their_physics_do(car
     assert extra == pytest.approx(gyroscopic, rel=0.15)
 
 
+BANK_SPEED, BANK_ANGLE_DEG = 60.0, 24.0
+#: the reduced data of the flat-ring test: tyres ten times stiffer, wheels of almost no inertia, no kinematics
+REDUCED = {"tyre_vertical_stiffness": 3.5e6, "wheel_spin_inertia": 0.05, "drivetrain_inertia": 0.0,
+           "track_change_front": 0.0, "track_change_rear": 0.0, "camber_gain_front": 0.0, "camber_gain_rear": 0.0}  # fmt: skip
+
+
+def _bank():
+    import math
+
+    from tests.model.test_car_on_track import ring
+
+    return ring(RING_RADIUS, math.radians(BANK_ANGLE_DEG))
+
+
+def _paper_on_bank(car, h: float | None = None) -> dict[str, float]:
+    """The paper model (Table A2's mass-centre height, or ``h``) round the 250 m ring banked 24 deg at 60 m/s:
+    its final outputs (the path-following driver)."""
+    from racesim.drivers.path_following import PathFollowing, PathFollowingParams
+    from racesim.model import CarOnTrack
+    from racesim.sim.options import SimulationOptions
+    from racesim.sim.simulator import Simulator
+
+    paper_car = car if h is None else car.replace("chassis.h", h)
+    options = SimulationOptions(jit=False, progress_interval=0.0, start_speed=BANK_SPEED, laps=0, max_time=12.0)
+    res = Simulator(CarOnTrack(paper_car, _bank()), PathFollowing(PathFollowingParams(speed=BANK_SPEED)), options).run()
+    return {c: float(res.column(c)[-1]) for c in ("u", "v", "delta", "omega_z", *(f"fz_{k}" for k in CORNERS))}
+
+
+def _multibody_on_bank(car, data, omega_z: float) -> tuple[dict[str, float], float, np.ndarray, object]:
+    """The multibody car round the same ring: its tyre loads (N, positive), its mass-centre height above the
+    road (m), its last state and the car. The lap driver on a constant reference: the centre line at 60 m/s,
+    no steer feed-forward; the yaw rate ``omega_z`` is fed forward, the steady state itself is free (the
+    line's integral sets the steer)."""
+    from racesim.model.multibody_road import SurfaceRoad, tyre_loads
+    from racesim.sim.multibody import drive_lap
+
+    surface = _bank()
+    mb = build(car, data)
+    road = SurfaceRoad(surface)
+    n_state = mb.tree.nq + mb.tree.nv + mb.n_slips
+    s = np.linspace(0.0, surface.length, 64, endpoint=False)
+    reference = {"s": s, "u": np.full_like(s, BANK_SPEED), "n": 0 * s, "chi": 0 * s, "delta": 0 * s,
+                 "omega_z": np.full_like(s, omega_z)}  # fmt: skip
+    result = drive_lap(mb, surface, reference, max_time=10.0)
+    assert result.stop_reason == "max_time"
+    x = result.states[-1]
+    assert abs(float(ca.DM(road.under(ca.DM(x[:3]), x[n_state])["n"]))) < 0.1  # on the line
+    loads = {c: float(f) for c, f in tyre_loads(mb, road, x[: n_state + 1]).items()}
+    _, centre = mb.tree.centre_of_mass(x[: mb.tree.nq])
+    below = road.under(centre, x[n_state])
+    height = float(ca.dot(below["point"] - centre, below["normal"]))  # the normal points down
+    return loads, height, x, mb
+
+
 def test_on_a_banked_ring_the_road_contact_finds_the_paper_models_steady_corner(car) -> None:
     """The car on the 3D road (each wheel's own ``s``, ``n`` and normal on a Surface): round the 250 m ring
     banked 24 deg (Darlington's turns) at 60 m/s, with the reduced data of the flat-ring test, its steer,
     side-slip, yaw rate, front load transfer and total load are the paper model's within 3 % (about 2 %
-    measured). The rear transfer is 9.5 % below the paper's (docs/model.md §7.2: not explained yet)."""
-    import math
-
-    from racesim.drivers.path_following import PathFollowing, PathFollowingParams
-    from racesim.model import CarOnTrack
-    from racesim.model.multibody_road import SurfaceRoad, tyre_loads
-    from racesim.sim.multibody import drive_lap
-    from racesim.sim.options import SimulationOptions
-    from racesim.sim.simulator import Simulator
-    from tests.model.test_car_on_track import ring
-
-    surface, V = ring(RING_RADIUS, math.radians(24.0)), 60.0
-    options = SimulationOptions(jit=False, progress_interval=0.0, start_speed=V, laps=0, max_time=12.0)
-    res = Simulator(CarOnTrack(car, surface), PathFollowing(PathFollowingParams(speed=V)), options).run()
-    paper = {c: float(res.column(c)[-1]) for c in ("u", "v", "delta", "omega_z", *(f"fz_{k}" for k in CORNERS))}
-
-    data = attrs.evolve(
-        MultibodyCarData(), tyre_vertical_stiffness=3.5e6, wheel_spin_inertia=0.05, drivetrain_inertia=0.0,
-        track_change_front=0.0, track_change_rear=0.0, camber_gain_front=0.0, camber_gain_rear=0.0,
-    )  # fmt: skip
-    mb = build(car, data)
-    road = SurfaceRoad(surface)
-    nq, nv = mb.tree.nq, mb.tree.nv
-    n_state = nq + nv + mb.n_slips
-    # the lap driver on a constant reference: the centre line at V, no steer feed-forward; the yaw rate is
-    # fed forward from the paper's trim, the steady state itself is free (the line's integral sets the steer)
-    s = np.linspace(0.0, surface.length, 64, endpoint=False)
-    reference = {"s": s, "u": np.full_like(s, V), "n": 0 * s, "chi": 0 * s, "delta": 0 * s,
-                 "omega_z": np.full_like(s, paper["omega_z"])}  # fmt: skip
-    result = drive_lap(mb, surface, reference, max_time=10.0)
-    assert result.stop_reason == "max_time"
-    x = result.states[-1]
-    q, v = x[:nq], x[nq : nq + nv]
-    assert abs(float(ca.DM(road.under(ca.DM(x[:3]), x[n_state])["n"]))) < 0.1  # on the line
+    measured). The rear transfer is 9.5 % below the paper's: the next test shows why."""
+    paper = _paper_on_bank(car)
+    loads, _, x, mb = _multibody_on_bank(car, attrs.evolve(MultibodyCarData(), **REDUCED), paper["omega_z"])
+    nq = mb.tree.nq
+    q, v = x[:nq], x[nq : nq + mb.tree.nv]
     knuckle = mb.tree.links[mb.tree.index("knuckle_fr")].q_index.start
     assert q[knuckle] == pytest.approx(paper["delta"], rel=3e-2)
     beta = np.arctan2(v[1] + v[5] * mb.mass_centre[0], v[0])
     assert beta == pytest.approx(np.arctan2(paper["v"], paper["u"]), rel=3e-2)
     assert v[5] == pytest.approx(paper["omega_z"], rel=3e-2)
-    loads = tyre_loads(mb, road, x[: n_state + 1])
     paper_loads = {c: -paper[f"fz_{c}"] for c in CORNERS}
     assert sum(loads.values()) == pytest.approx(sum(paper_loads.values()), rel=3e-2)
     assert loads["fr"] - loads["fl"] == pytest.approx(paper_loads["fr"] - paper_loads["fl"], rel=3e-2)
+
+
+def test_on_the_banked_ring_the_rear_transfer_differs_by_the_paper_models_two_simplifications(car) -> None:
+    """Why the rear transfer differs on the banked ring (and not on the flat one): the turn's normal load is
+    about 1.8 g (1.5 g of banked cornering plus the downforce), against the 1 g both models are set up for.
+    (1) The paper's model keeps its mass centre at Table A2's ``h`` while the multibody car's sinks on its
+    compressed springs (about 20 mm here); (2) the paper's quasi-static springs carry the whole car's weight,
+    so the unsprung masses' extra weight goes through its asymmetric corner springs, whose warp moves load
+    along a diagonal; the multibody car's unsprung weight rests on its tyres. With the unsprung masses small
+    (6 kg a corner) and the paper model's mass centre at the multibody car's own height, both axles' transfers
+    and every corner load agree within 3 %."""
+    light = attrs.evolve(MultibodyCarData(), **REDUCED, unsprung_mass_front=6.0, unsprung_mass_rear=6.0,
+                         wheel_mass=1.5, carrier_inertia=0.01)  # fmt: skip
+    loads, height, _, _ = _multibody_on_bank(car, light, _paper_on_bank(car)["omega_z"])
+    assert 0.005 < car.chassis.h - height < 0.04  # it sinks (about 20 mm)
+    paper = _paper_on_bank(car, h=height)
+    paper_loads = {c: -paper[f"fz_{c}"] for c in CORNERS}
+    for c in CORNERS:
+        assert loads[c] == pytest.approx(paper_loads[c], rel=3e-2)
+    for a, b in (("fr", "fl"), ("rr", "rl")):
+        assert loads[a] - loads[b] == pytest.approx(paper_loads[a] - paper_loads[b], rel=3e-2)
 
 
 def test_it_drives_a_lap_of_the_curved_darlington_following_the_optimal_lap(tmp_path) -> None:
     """``racesim simulate --model multibody``'s pipeline: the multibody car on the 3D variable-camber
     Darlington, driven by feed-forward from the paper model's optimal lap (tests/sim/data) plus feedback, at
     90 % of its speeds: a whole lap on the track, within 2 m of the optimal line, in the time the scaled speeds
-    give (1 %); the summary carries the peak slip angles and travels. At 93 % and above this driver loses the
-    line in the turns (the car's grip is not the paper model's, nor is the driver a racer)."""
+    give (1 %; 0.002 % measured); the summary carries the peak slip angles and travels. (At 97 % it still
+    completes the lap; at 99 % its front tyres slide off in Turn 2: docs/model.md §7.2.)"""
     import json
 
     from racesim.io.csvio import read_csv
@@ -348,3 +393,81 @@ def test_with_mf61_tyres_from_tir_files_both_car_models_find_the_same_steady_cor
     car = load_car(ROOT / "cars" / "nascar_cup_mf61.yaml")
     assert all(car.tyres[c].key == "mf61" for c in CORNERS)
     _rigid_ring_agrees_with_the_paper_model(car)
+
+
+def _carrier_force(mb, corner: str, travel: float, speed: float = 0.0) -> float:
+    """The force elements' generalised force on one carrier's travel (N, bump positive) at a travel (m) and
+    travel speed (m/s), the rest of the car at its neutral configuration."""
+    link = mb.tree.links[mb.tree.index(f"carrier_{corner}")]
+    q = np.asarray(mb.tree.neutral(), dtype=float)
+    v = np.zeros(mb.tree.nv)
+    q[link.q_index.start], v[link.v_index.start] = travel, speed
+    tau, _ = mb.tree.element_forces(ca.DM(q), ca.DM(v))
+    return float(tau[link.v_index.start])
+
+
+def test_the_bump_and_rebound_stops_add_their_rate_beyond_their_gaps(car) -> None:
+    """Each travel meets a stop of ``bump_stop_stiffness`` at ``bump_stop_gap_*`` in bump and ``rebound_gap`` in
+    droop: across a gap the force's slope rises from the corner spring's rate by the stop's rate; inside the
+    gaps the stops add nothing (the set-up's static state is unchanged)."""
+    data = MultibodyCarData()
+    mb = build(car, data)
+    k = {"fr": car.suspension.params.k_fr, "rr": car.suspension.params.k_rr}
+    d = 0.005
+    for corner, gap in (("fr", data.bump_stop_gap_front), ("rr", data.bump_stop_gap_rear)):
+
+        def slope(x: float, corner: str = corner) -> float:
+            return -(_carrier_force(mb, corner, x + d) - _carrier_force(mb, corner, x - d)) / (2 * d)
+
+        assert slope(gap + 2 * d) == pytest.approx(k[corner] + data.bump_stop_stiffness, rel=1e-3)
+        assert slope(-data.rebound_gap - 2 * d) == pytest.approx(k[corner] + data.bump_stop_stiffness, rel=1e-3)
+        assert slope(0.0) == pytest.approx(k[corner], rel=1e-5)  # the stops' smoothing tails add about 1 N/m
+    free = build(car, attrs.evolve(data, bump_stop_stiffness=0.0))
+    assert _carrier_force(mb, "fr", 0.02) == pytest.approx(_carrier_force(free, "fr", 0.02), abs=0.1)  # smoothing tails
+
+
+def test_a_damper_curve_replaces_the_linear_rate(car) -> None:
+    """``damper_curve_front``: a curve through the linear rate gives the linear damper's force; a digressive
+    curve (bump and rebound different) gives its tabulated forces at its points."""
+    data = attrs.evolve(MultibodyCarData(), bump_stop_stiffness=0.0)
+    linear = build(car, data)
+    rate = data.damper_front
+    same = build(car, attrs.evolve(data, damper_curve_front=((-1.0, -rate), (0.0, 0.0), (1.0, rate))))
+    for speed in (-0.3, 0.05, 0.4):
+        damping = _carrier_force(linear, "fr", 0.0, speed) - _carrier_force(linear, "fr", 0.0)
+        assert damping == pytest.approx(-rate * speed, rel=1e-9)
+        assert _carrier_force(same, "fr", 0.0, speed) == pytest.approx(
+            _carrier_force(linear, "fr", 0.0, speed), rel=1e-9
+        )
+    table = ((-0.5, -4000.0), (-0.05, -900.0), (0.0, 0.0), (0.05, 450.0), (0.5, 1800.0))
+    digressive = build(car, attrs.evolve(data, damper_curve_front=table))
+    for speed, force in table:
+        damping = _carrier_force(digressive, "fr", 0.0, speed) - _carrier_force(digressive, "fr", 0.0)
+        assert damping == pytest.approx(-force, abs=1e-6)
+    rear = _carrier_force(digressive, "rr", 0.0, 0.1) - _carrier_force(digressive, "rr", 0.0)
+    assert rear == pytest.approx(-data.damper_rear * 0.1, rel=1e-9)  # the rear keeps its rate
+
+
+def test_stiffening_the_tyres_and_lightening_the_wheels_moves_the_lap_toward_the_paper_models() -> None:
+    """At 97 % of the optimal lap's speeds on the curved Darlington (the lap driver of racesim.sim.multibody),
+    the default car laps about 0.1 % over the scaled optimum (its front tyres past their peak in Turns 1-2).
+    Toward the paper model's rigid car (the reduced data of the ring tests: tyres ten times stiffer radially,
+    wheels of almost no inertia, no driveline inertia, no track change or camber gain) the excess falls to
+    less than half, within 0.05 % of the scaled optimum. The relaxation lengths are kept: a tenth of them
+    would make the tyres faster than the 1 ms step."""
+    from racesim.scenario import load_scenario
+    from racesim.sim.multibody import drive_lap, reference_from_csv, reference_lap_time
+
+    scenario = load_scenario(ROOT / "scenarios" / "darlington.yaml")
+    car, surface = scenario.car(), scenario.surface_model()
+    reference = reference_from_csv(ROOT / "tests" / "sim" / "data" / "darlington_curved_refined.csv")
+    scale = 0.97
+    target = reference_lap_time(reference, surface.length) / scale
+    excess = {}
+    for name, data in (("default", MultibodyCarData()), ("rigid", attrs.evolve(MultibodyCarData(), **REDUCED))):
+        result = drive_lap(build(car, data), surface, reference, speed_scale=scale, max_time=1.05 * target)
+        assert result.stop_reason == "lap", name
+        excess[name] = result.lap_time - target
+    assert excess["default"] > 0.0
+    assert abs(excess["rigid"]) < 0.5 * excess["default"]
+    assert abs(excess["rigid"]) < 5e-4 * target

@@ -44,6 +44,19 @@ def test_mass_matrix_bias_and_dynamics_match_pinocchio(seed: int) -> None:
         _close(fns["aba"](q, v, a), pin.aba(model, data, q, v, a))
 
 
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_the_mass_centre_matches_pinocchio(seed: int) -> None:
+    rng = np.random.default_rng(100 + seed)
+    tree = random_tree(rng, 12 + seed)
+    model = pinocchio_model(tree)
+    data = model.createData()
+    for _ in range(3):
+        q, _, _ = random_state(rng, tree)
+        mass, centre = tree.centre_of_mass(q)
+        _close(centre, pin.centerOfMass(model, data, q))
+        assert mass == pytest.approx(pin.computeTotalMass(model), rel=RTOL)
+
+
 def test_the_random_trees_hold_every_joint_kind_and_fixed_bodies_with_children() -> None:
     kinds, fixed_parents = set(), 0
     for seed in SEEDS:
