@@ -16,26 +16,45 @@ import attrs
 from racesim.core.fields import FieldError, custom, finite, is_number
 from racesim.core.params import quantity
 
-_CURVE_VALID = "a list of at least two [speed m/s, force N] pairs, both strictly increasing, with [0, 0] among them"
+
+def _curve_valid(x: str) -> str:
+    return f"a list of at least two [{x}, force N] pairs, both strictly increasing, with [0, 0] among them"
 
 
-def damper_curve(value: Any) -> tuple[tuple[float, float], ...]:
-    """A damper characteristic from a file: ``[[speed, force], ...]`` (m/s, N at the wheel), speeds and forces
-    strictly increasing (the Curve's spline needs it, and a damper never pushes with the motion), through
-    ``[0, 0]`` (no force at rest, so the static state is the set-up's)."""
-    if not isinstance(value, (list, tuple)) or len(value) < 2:
-        raise FieldError("wrong type", _CURVE_VALID)
-    points = []
-    for i, pair in enumerate(value):
-        if not isinstance(pair, (list, tuple)) or len(pair) != 2 or not all(is_number(v) and finite(v) for v in pair):
-            raise FieldError("bad value", "a [speed m/s, force N] pair of finite numbers").at(str(i))
-        points.append((float(pair[0]), float(pair[1])))
-    for (x0, y0), (x1, y1) in itertools.pairwise(points):
-        if x1 <= x0 or y1 <= y0:
-            raise FieldError("not monotonic", _CURVE_VALID)
-    if (0.0, 0.0) not in points:
-        raise FieldError("bad value", _CURVE_VALID)
-    return tuple(points)
+def force_curve(x: str) -> Any:
+    """The parser of a force characteristic ``[[x, force], ...]`` (``x`` named with its units, e.g. ``speed
+    m/s``): x and force strictly increasing (the Curve's spline needs it, and a damper or spring never pushes
+    with the motion), through ``[0, 0]`` (nothing added at rest or at the set-up's zero travel)."""
+    valid = _curve_valid(x)
+
+    def parse(value: Any) -> tuple[tuple[float, float], ...]:
+        if not isinstance(value, (list, tuple)) or len(value) < 2:
+            raise FieldError("wrong type", valid)
+        points = []
+        for i, pair in enumerate(value):
+            if (
+                not isinstance(pair, (list, tuple))
+                or len(pair) != 2
+                or not all(is_number(v) and finite(v) for v in pair)
+            ):
+                raise FieldError("bad value", f"a [{x}, force N] pair of finite numbers").at(str(i))
+            points.append((float(pair[0]), float(pair[1])))
+        for (x0, y0), (x1, y1) in itertools.pairwise(points):
+            if x1 <= x0 or y1 <= y0:
+                raise FieldError("not monotonic", valid)
+        if (0.0, 0.0) not in points:
+            raise FieldError("bad value", valid)
+        return tuple(points)
+
+    return parse
+
+
+damper_curve = force_curve("speed m/s")
+spring_progression = force_curve("bump travel m")
+
+
+def _curve_field(description: str, parse: Any, x: str) -> Any:
+    return custom(description, parse, kind="table", valid=_curve_valid(x), default=None)
 
 
 @attrs.frozen
@@ -76,20 +95,26 @@ class MultibodyCarData:
         "N s/m", "rear damper rate at the wheel (about 30 % of critical on the rear corner)", default=5000.0,
         lower=0.0,
     )  # fmt: skip
-    damper_curve_front: tuple[tuple[float, float], ...] | None = custom(
+    damper_curve_front: tuple[tuple[float, float], ...] | None = _curve_field(
         "front damper characteristic at the wheel, `[[speed m/s, force N], ...]` (bump positive; a cubic spline "
         "through the points, linear beyond): replaces `damper_front` when given (default none: the linear rate)",
         damper_curve,
-        kind="table",
-        valid=_CURVE_VALID,
-        default=None,
+        "speed m/s",
     )
-    damper_curve_rear: tuple[tuple[float, float], ...] | None = custom(
+    damper_curve_rear: tuple[tuple[float, float], ...] | None = _curve_field(
         "rear damper characteristic at the wheel, as `damper_curve_front`; replaces `damper_rear`",
         damper_curve,
-        kind="table",
-        valid=_CURVE_VALID,
-        default=None,
+        "speed m/s",
+    )
+    spring_progression_front: tuple[tuple[float, float], ...] | None = _curve_field(
+        "force added to each front corner spring's linear rate, `[[bump travel m, force N], ...]` from the set-up "
+        "(a progressive or digressive spring; a cubic spline, linear beyond; default none: the paper's linear "
+        "springs)",
+        spring_progression,
+        "bump travel m",
+    )
+    spring_progression_rear: tuple[tuple[float, float], ...] | None = _curve_field(
+        "force added to each rear corner spring, as `spring_progression_front`", spring_progression, "bump travel m"
     )
     bump_stop_stiffness: float = quantity(
         "N/m", "rate of the bump and rebound stops on each suspension travel (a urethane bump stop about "

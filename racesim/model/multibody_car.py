@@ -431,6 +431,11 @@ def build(car: Car, params: MultibodyCarData | None = None, *, driver: bool = Tr
         wheels[c] = tree.add(Body(f"wheel_{c}", p.wheel_mass, inertia=spin_I), Revolute((0, 1, 0)), parent=hub)
         preload = k[i] * (setup.X[i] + setup.p[i]) - unsprung[c] * g  # the sprung share of k (X + p) = M_c g
         tree.add_element(JointSpring(f"carrier_{c}", float(k[i]), preload=float(preload)))
+        progression = p.spring_progression_front if front else p.spring_progression_rear
+        if progression is not None:  # added to the linear spring, nothing at the set-up's zero travel
+            travels, forces = zip(*progression)
+            tree.add_element(JointSpring(f"carrier_{c}", Curve(travels, forces, monotonic="increasing",
+                                                               name=f"spring_progression_{c}")))  # fmt: skip
         curve = p.damper_curve_front if front else p.damper_curve_rear
         damping = p.damper_front if front else p.damper_rear
         if curve is not None:

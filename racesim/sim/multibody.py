@@ -19,7 +19,8 @@ The driver is feed-forward from a reference lap (a ``solution.csv`` of the paper
 
 The closed loop is one MX step (:func:`racesim.model.multibody_road.rate_function` and the driver), RK4
 at ``h`` seconds, advanced ``steps_per_call`` steps per call; a run stops after one lap, when the chassis
-leaves the track (``|n|`` beyond the half-width) or at ``max_time``.
+leaves the track (``|n|`` beyond the half-width), when the state stops being finite (``diverged``: the time
+and the entries that blew up are kept, and the rows before it) or at ``max_time``.
 """
 
 from __future__ import annotations
@@ -50,13 +51,29 @@ SAMPLE_COLUMNS = ("time", "s", "n", "u", "steer", *(f"alpha_{c}" for c in CORNER
 @attrs.frozen
 class LapResult:
     """A run: :data:`SAMPLE_COLUMNS` (one row per call: s, m, m/s, rad, rad, m), the lap time if a lap was
-    completed (s), and how it ended (``lap``, ``off_track``, ``max_time``)."""
+    completed (s), and how it ended (``lap``, ``off_track``, ``max_time``, ``diverged``)."""
 
     samples: np.ndarray
     lap_time: float | None
     stop_reason: str
     #: the car's state (q, v, slips) and ``s_car`` at each sample
     states: np.ndarray = attrs.field(factory=lambda: np.zeros((0, 0)))
+    #: when the run diverged (``stop_reason == "diverged"``): the simulated time (s) of the first non-finite
+    #: state and the names of its non-finite entries (:func:`state_names`)
+    diverged_at: float | None = None
+    blown: tuple[str, ...] = ()
+
+
+def state_names(car: Any) -> list[str]:
+    """Names of the entries of the multibody car's state followed by ``s_car``: ``q[body:k]``, ``v[body:k]``
+    (the k-th coordinate of the body's joint), ``kappa_c``, ``alpha_c``, ``s_car``."""
+    names = [""] * (car.tree.nq + car.tree.nv)
+    for link in car.tree.links:
+        for k, i in enumerate(range(link.q_index.start, link.q_index.stop)):
+            names[i] = f"q[{link.body.name}:{k}]"
+        for k, i in enumerate(range(link.v_index.start, link.v_index.stop)):
+            names[car.tree.nq + i] = f"v[{link.body.name}:{k}]"
+    return [*names, *(f"kappa_{c}" for c in CORNERS), *(f"alpha_{c}" for c in CORNERS), "s_car"]
 
 
 def straight_line_controls(car: Any, x: Any, throttle: Any, brake: Any) -> Any:
@@ -137,9 +154,14 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
                           float(reference["omega_z"][0]))  # fmt: skip
     x = np.r_[start, 0.0, 0.0]
     t, rows, states, reason, lap_time = 0.0, [], [], "max_time", None
+    names = state_names(car)
     for call in range(round(max_time / (steps_per_call * h))):
         x_next = np.asarray(chunk(x)[:, -1]).ravel()
         t_next = (call + 1) * steps_per_call * h
+        bad = ~np.isfinite(x_next[: n_state + 1])
+        if bad.any():  # the rows so far stay; the state that blew up is named
+            blown = tuple(name for name, b in zip(names, bad) if b)
+            return LapResult(np.asarray(rows), None, "diverged", np.asarray(states), t_next, blown)
         n, steer_now, hw_left, hw_right = (float(v) for v in observe(x_next))
         alphas = x_next[nq + nv + 4 : nq + nv + 8]
         travels = [x_next[tree.links[car.carriers[c]].q_index.start] for c in CORNERS]
@@ -147,7 +169,7 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
         states.append(x_next[: n_state + 1])
         if progress is not None and int(t_next) > int(t):
             progress(t_next, float(x_next[n_state]))
-        if not np.all(np.isfinite(x_next)) or n < -float(hw_left) or n > float(hw_right):
+        if not np.isfinite(n) or n < -float(hw_left) or n > float(hw_right):
             reason = "off_track"
             break
         if x_next[n_state] >= s0 + length:  # the lap line, interpolated within the call
@@ -238,6 +260,11 @@ def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: 
         "scenario": str(scenario.source),
         "reference": str(reference_path),
     }  # fmt: skip
+    if result.stop_reason == "diverged":
+        summary["diverged"] = {"time_s": result.diverged_at, "states": list(result.blown)}
+        shown = ", ".join(result.blown[:6]) + (f" and {len(result.blown) - 6} more" if len(result.blown) > 6 else "")
+        say(f"the simulation diverged at t = {result.diverged_at:.1f} s: {shown} not finite; the rows up to then "
+            "are written")  # fmt: skip
     out = Path(out)
     atomic_write_text(out / "trajectory.csv", format_csv(list(SAMPLE_COLUMNS), S, [
         "racesim multibody simulation; one row per 0.1 s; SI units (rad, m, m/s)"]))  # fmt: skip

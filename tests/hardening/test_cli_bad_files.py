@@ -194,6 +194,7 @@ def test_other_commands_with_bad_files(tmp_path, capsys, command, bad):
         ("damper_curve_front: [[-1, -3000], [0, 0], [0.1, 900], [0.3, 800]]\n", "key 'damper_curve_front'"),
         ("damper_curve_rear: [[-1, -3000], [1, 3000]]\n", "key 'damper_curve_rear'"),
         ("damper_curve_rear: [[-1, -3000], [0, 0], [1]]\n", "key 'damper_curve_rear.2'"),
+        ("spring_progression_front: [[0, 100], [0.05, 2000]]\n", "key 'spring_progression_front'"),
     ],
 )
 def test_a_bad_multibody_file_behind_a_car(tmp_path, capsys, entry, named):

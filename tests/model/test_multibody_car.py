@@ -471,3 +471,44 @@ def test_stiffening_the_tyres_and_lightening_the_wheels_moves_the_lap_toward_the
     assert excess["default"] > 0.0
     assert abs(excess["rigid"]) < 0.5 * excess["default"]
     assert abs(excess["rigid"]) < 5e-4 * target
+
+
+def test_a_spring_progression_adds_its_force_to_the_corner_springs(car) -> None:
+    """``spring_progression_rear``: the tabulated force is added to the paper's linear rear springs (the force
+    across the travel is ``k x + P(x)``, nothing added at the set-up's zero travel) and the front springs stay
+    linear."""
+    data = attrs.evolve(MultibodyCarData(), bump_stop_stiffness=0.0)
+    table = ((-0.05, -500.0), (0.0, 0.0), (0.03, 600.0), (0.06, 3000.0))
+    linear, progressive = build(car, data), build(car, attrs.evolve(data, spring_progression_rear=table))
+    for travel, added in table:
+        change = _carrier_force(progressive, "rr", travel) - _carrier_force(linear, "rr", travel)
+        assert change == pytest.approx(-added, abs=1e-6)
+    assert _carrier_force(progressive, "fr", 0.04) == pytest.approx(_carrier_force(linear, "fr", 0.04), rel=1e-12)
+
+
+def test_a_diverging_run_stops_naming_the_time_and_the_state_that_blew_up(tmp_path, monkeypatch) -> None:
+    """RK4 at a 40 ms step cannot hold the tyres' radial stiffness: the run stops as ``diverged`` at the time
+    of the first non-finite state, names the entries that blew up, and keeps only finite rows before it;
+    ``racesim simulate --model multibody`` writes them, says so and exits 3."""
+    import json
+
+    import racesim.sim.multibody as sim
+    from racesim.cli import main
+    from racesim.scenario import load_scenario
+
+    scenario = load_scenario(ROOT / "scenarios" / "darlington.yaml")
+    car = scenario.car()
+    reference = sim.reference_from_csv(ROOT / "tests" / "sim" / "data" / "darlington_curved_refined.csv")
+    result = sim.drive_lap(build(car, car.multibody), scenario.surface_model(), reference, speed_scale=0.9, h=0.04,
+                           steps_per_call=2, max_time=20.0)  # fmt: skip
+    assert result.stop_reason == "diverged" and result.lap_time is None
+    assert 0.0 < result.diverged_at < 20.0 and result.blown
+    assert set(result.blown) <= set(sim.state_names(build(car, car.multibody)))
+    assert len(result.samples) == 0 or np.all(np.isfinite(result.samples))
+    monkeypatch.setattr(sim, "drive_lap", lambda *args, **kwargs: result)
+    rc = main(["simulate", str(ROOT / "scenarios" / "darlington.yaml"), "--model", "multibody", "--reference",
+               str(ROOT / "tests" / "sim" / "data" / "darlington_curved_refined.csv"), "--out", str(tmp_path / "mb")])  # fmt: skip
+    assert rc == 3
+    summary = json.loads((tmp_path / "mb" / "summary.json").read_text())
+    assert summary["stop_reason"] == "diverged" and summary["diverged"]["states"] == list(result.blown)
+    assert summary["diverged"]["time_s"] == pytest.approx(result.diverged_at)
