@@ -512,3 +512,22 @@ def test_a_diverging_run_stops_naming_the_time_and_the_state_that_blew_up(tmp_pa
     summary = json.loads((tmp_path / "mb" / "summary.json").read_text())
     assert summary["stop_reason"] == "diverged" and summary["diverged"]["states"] == list(result.blown)
     assert summary["diverged"]["time_s"] == pytest.approx(result.diverged_at)
+
+
+def test_it_drives_a_lap_of_the_flat_darlington_too() -> None:
+    """The laterally flat Darlington (no camber across the width): following the flat surface's optimal lap
+    (make demo's, tests/sim/data/darlington_flat_150.csv) at 95 % of its speeds, the lap is complete and
+    within 0.1 % of the scaled optimum (30.451 s against 30.443 s measured)."""
+    from racesim.scenario import load_scenario
+    from racesim.sim.multibody import drive_lap, reference_from_csv, reference_lap_time
+
+    scenario = load_scenario(ROOT / "scenarios" / "darlington.yaml")
+    car = scenario.car()
+    surface = scenario.track().surface("flat")
+    path = ROOT / "tests" / "sim" / "data" / "darlington_flat_150.csv"
+    optimal = next(float(line.split()[2]) for line in path.read_text().splitlines() if line.startswith("# lap_time_s"))
+    reference = reference_from_csv(path)
+    assert reference_lap_time(reference, surface.length) == pytest.approx(optimal, rel=1e-4)
+    result = drive_lap(build(car, car.multibody), surface, reference, speed_scale=0.95, max_time=1.1 * optimal / 0.95)
+    assert result.stop_reason == "lap"
+    assert result.lap_time == pytest.approx(optimal / 0.95, rel=1e-3)
