@@ -448,3 +448,31 @@ def test_a_stalled_cold_start_restarts_in_the_free_mode_then_from_that_run_s_bes
     assert sol.converged and sol.J == pytest.approx(direct.J, rel=1e-8)
     assert [h.get("restart", False) for h in sol.history] == [False, True, True]
     assert [h["status"] for h in sol.history][:2] == [STALLED, STALLED]
+
+
+def test_a_cold_start_uses_the_monotone_barrier_on_a_continuation_level_only(tmp_path) -> None:
+    """``cold_barrier: auto``: IPOPT's monotone barrier on the first continuation level, the capped adaptive one
+    on the full mesh; ``adaptive`` and ``monotone`` force one of them; anything else is refused, by the backend
+    and by the scenario's ``solver:`` loader (one error naming the key)."""
+    from racesim.core.errors import ConfigError
+    from racesim.core.params import from_mapping
+    from racesim.lap.options import SolverOptions
+    from racesim.ocp.casadi_lgr import COARSE_COLD_START_OPTIONS, COLD_START_OPTIONS
+
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3, time_state=True)
+    auto = CasadiLGR(pb, transcription=Radau(3, 20), coarse_intervals=10)
+    assert auto.cold_options(level=True) == COARSE_COLD_START_OPTIONS
+    assert auto.cold_options(level=False) == COLD_START_OPTIONS
+    assert COARSE_COLD_START_OPTIONS["ipopt.mu_strategy"] == "monotone" != COLD_START_OPTIONS["ipopt.mu_strategy"]
+    for forced, options in (("adaptive", COLD_START_OPTIONS), ("monotone", COARSE_COLD_START_OPTIONS)):
+        backend = CasadiLGR(pb, transcription=Radau(3, 20), cold_barrier=forced)
+        assert backend.cold_options(level=True) == backend.cold_options(level=False) == options
+    asked: list[bool] = []
+    original = auto.cold_options
+    auto.cold_options = lambda level=False: asked.append(level) or original(level)  # type: ignore[method-assign]
+    assert auto.solve().converged
+    assert asked == [True]  # the 10-interval level starts cold; the 20-interval solve starts from it
+    with pytest.raises(ValueError, match="cold_barrier"):
+        CasadiLGR(pb, transcription=Radau(3, 20), cold_barrier="fast")
+    with pytest.raises(ConfigError, match=r"solver\.cold_barrier"):
+        from_mapping(SolverOptions, {"cold_barrier": "fast"}, file="s.yaml", key="solver")
