@@ -49,12 +49,9 @@ def force_curve(x: str) -> Any:
     return parse
 
 
-damper_curve = force_curve("speed m/s")
-spring_progression = force_curve("bump travel m")
-
-
-def _curve_field(description: str, parse: Any, x: str) -> Any:
-    return custom(description, parse, kind="table", valid=_curve_valid(x), default=None)
+def _curve_field(description: str, x: str) -> Any:
+    """An optional force characteristic over ``x`` (named with its units), parsed by :func:`force_curve`."""
+    return custom(description, force_curve(x), kind="table", valid=_curve_valid(x), default=None)
 
 
 @attrs.frozen
@@ -98,23 +95,20 @@ class MultibodyCarData:
     damper_curve_front: tuple[tuple[float, float], ...] | None = _curve_field(
         "front damper characteristic at the wheel, `[[speed m/s, force N], ...]` (bump positive; a cubic spline "
         "through the points, linear beyond): replaces `damper_front` when given (default none: the linear rate)",
-        damper_curve,
         "speed m/s",
     )
     damper_curve_rear: tuple[tuple[float, float], ...] | None = _curve_field(
         "rear damper characteristic at the wheel, as `damper_curve_front`; replaces `damper_rear`",
-        damper_curve,
         "speed m/s",
     )
     spring_progression_front: tuple[tuple[float, float], ...] | None = _curve_field(
         "force added to each front corner spring's linear rate, `[[bump travel m, force N], ...]` from the set-up "
         "(a progressive or digressive spring; a cubic spline, linear beyond; default none: the paper's linear "
         "springs)",
-        spring_progression,
         "bump travel m",
     )
     spring_progression_rear: tuple[tuple[float, float], ...] | None = _curve_field(
-        "force added to each rear corner spring, as `spring_progression_front`", spring_progression, "bump travel m"
+        "force added to each rear corner spring, as `spring_progression_front`", "bump travel m"
     )
     bump_stop_stiffness: float = quantity(
         "N/m", "rate of the bump and rebound stops on each suspension travel (a urethane bump stop about "

@@ -231,7 +231,3 @@ class MagicFormula61(Tyre):
     def forces_cambered(self, kappa: Any, alpha: Any, fz: Any, camber: Any) -> TyreForces:
         fx, fy = self.forces_iso(kappa, alpha, -fz, camber)
         return TyreForces(fx=fx, fy=-fy)
-
-    def to_mapping(self) -> dict[str, Any]:
-        return {"model": self.key, "file": self.params.file, "radius": float(self.params.radius),
-                "pressure": float(self.params.pressure)}  # fmt: skip

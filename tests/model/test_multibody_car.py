@@ -201,15 +201,17 @@ def _transfers(trim, car) -> tuple[float, float, float]:
     return front, rear, front * car.chassis.w_f + rear * car.chassis.w_r
 
 
+#: the reduced data of the flat-ring test: tyres ten times stiffer, wheels of almost no inertia, no kinematics
+REDUCED = {"tyre_vertical_stiffness": 3.5e6, "wheel_spin_inertia": 0.05, "drivetrain_inertia": 0.0,
+           "track_change_front": 0.0, "track_change_rear": 0.0, "camber_gain_front": 0.0, "camber_gain_rear": 0.0}  # fmt: skip
+
+
 def _rigid_ring_agrees_with_the_paper_model(car) -> tuple[MultibodyCarData, dict]:
     """The multibody car with tyres ten times stiffer, wheels of almost no inertia and no kinematic track
     change or camber gain, and the paper model, round the flat ring: steer, side-slip and the axle load
     transfers within 3 %. Returns that reduced data and the multibody trim."""
     paper = _paper_ring_trim(car)
-    rigid = attrs.evolve(
-        MultibodyCarData(), tyre_vertical_stiffness=3.5e6, wheel_spin_inertia=0.05, drivetrain_inertia=0.0,
-        track_change_front=0.0, track_change_rear=0.0, camber_gain_front=0.0, camber_gain_rear=0.0,
-    )  # fmt: skip
+    rigid = attrs.evolve(MultibodyCarData(), **REDUCED)
     close = _multibody_ring_trim(car, rigid)
     assert close["steer"] == pytest.approx(paper["steer"], rel=3e-2)
     assert close["sideslip"] == pytest.approx(paper["sideslip"], rel=3e-2)
@@ -232,9 +234,6 @@ def test_steady_cornering_agrees_with_the_paper_model_where_their_physics_do(car
 
 
 BANK_SPEED, BANK_ANGLE_DEG = 60.0, 24.0
-#: the reduced data of the flat-ring test: tyres ten times stiffer, wheels of almost no inertia, no kinematics
-REDUCED = {"tyre_vertical_stiffness": 3.5e6, "wheel_spin_inertia": 0.05, "drivetrain_inertia": 0.0,
-           "track_change_front": 0.0, "track_change_rear": 0.0, "camber_gain_front": 0.0, "camber_gain_rear": 0.0}  # fmt: skip
 
 
 def _bank():
