@@ -22,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--surface",
         choices=["flat", "curved", "both"],
-        help="surface variant (default: the scenario's; both = flat and curved)",
+        help="surface variant (default: the scenario's; both = curved, then flat from the curved solution)",
     )
     parser.add_argument("--out", default="out/solve", help="output folder (default out/solve)")
     parser.add_argument(
@@ -93,6 +93,21 @@ def _deferred(guard: Any) -> Any:
         raise KeyboardInterrupt
 
 
+def _first_solution(results: dict[str, Any], out: Path) -> Path | None:
+    """The start of the second surface of ``--surface both``: the first surface's solution when it converged.
+
+    The two surfaces are one track with and without its camber, so the first optimum is a near start for the
+    second. On the Darlington (150 intervals, ``make demo``) the flat lap from the curved solution took 163
+    iterations against 459 from its own quasi-steady guess and continuation, to the same optimum (J 29.210526
+    both).
+    """
+    kind, first = next(iter(results.items()))
+    if not first.summary["converged"]:
+        return None
+    csv = out / kind / "solution.csv"
+    return csv if csv.exists() else None
+
+
 def _run(args: argparse.Namespace, guard: Any) -> int:
     from racesim.lap import figures
     from racesim.lap.solve import solve_scenario
@@ -119,6 +134,8 @@ def _run(args: argparse.Namespace, guard: Any) -> int:
         warm = args.warm_start
         if warm is not None and len(kinds) > 1 and (warm / kind).is_dir():
             warm = warm / kind
+        elif warm is None and results:
+            warm = _first_solution(results, out)
         res = solve_scenario(
             sc,
             kind,

@@ -41,9 +41,12 @@ LAP_IPOPT: dict = {
 }
 
 
-#: ``jit: auto`` compiles the interval derivatives from this many collocation points on: below it the one-off
-#: compile (about a minute) costs more than it saves (a 450-point Darlington solve takes about a minute)
-JIT_MIN_POINTS = 600
+#: ``jit: auto`` compiles the interval derivatives from this many collocation points on. The compile is once per
+#: car model and degree (cached by content hash, for every mesh and both surfaces): on ``make demo``'s
+#: 450-point Darlington it took 35 s, and the first curved solve took 66.3 s in all compiled against 66.5 s on
+#: CasADi's virtual machine (291 iterations, 24.5 s against 60.5 s); every later solve gains the 2.5x. Below
+#: about 400 points a first solve does not win the compile back
+JIT_MIN_POINTS = 400
 
 
 #: the line the quasi-steady guess runs on (``solver.guess_line``)

@@ -192,7 +192,7 @@ def solve_scenario(
     opts, chosen = resolve_auto(model, opts)
     if chosen.note:
         progress(chosen.note)
-    qss_lap, qss = None, None
+    qss_lap, qss, csv = None, None, None
     if warm_start is not None:
         csv = warm_start / "solution.csv" if warm_start.is_dir() else warm_start
         guess = guess_from_csv(csv, model)
@@ -261,6 +261,7 @@ def solve_scenario(
         "direction": scenario.direction,
         "track": str(scenario.track_path),
         "car": model.car.name,
+        "warm_start": str(csv) if csv is not None else None,
         "qss_lap_time_s": qss_lap,
         "qss_failed_stations_s": list(qss.failed_s) if qss is not None else [],
         "settings": {"qss_step_m": opts.qss_step, "guess_line": opts.guess_line, "chosen": chosen.note or None},

@@ -156,3 +156,21 @@ def test_demo_drives_the_multibody_car_after_the_optimal_curved_lap(tmp_path, ca
     printed = capsys.readouterr().out
     assert "paper: industrial multibody" in printed and "29.780 s" in printed
     assert f"{compare['multibody']['lap_time_s']:.3f} s" in printed
+
+
+def test_both_surfaces_solve_the_second_from_the_first(tmp_path):
+    """``--surface both``: curved cold, then flat from the curved solution, to an optimum at least as good as
+    the flat lap's own cold start, in fewer iterations (40 intervals: J 29.133 in 97 against 29.141 in 157)."""
+    sc = _scenario(tmp_path)
+    both = _solve(str(sc), "--surface", "both", "--out", str(tmp_path / "both"))
+    assert both.returncode == 0, both.stdout[-2000:]
+    assert f"warm start from {tmp_path / 'both' / 'curved' / 'solution.csv'}" in both.stdout
+    cold = _solve(str(sc), "--surface", "flat", "--out", str(tmp_path / "cold"))
+    assert cold.returncode == 0, cold.stdout[-2000:]
+    warm = json.loads((tmp_path / "both" / "flat" / "summary.json").read_text())
+    alone = json.loads((tmp_path / "cold" / "summary.json").read_text())
+    curved = json.loads((tmp_path / "both" / "curved" / "summary.json").read_text())
+    assert curved["warm_start"] is None and alone["warm_start"] is None
+    assert warm["warm_start"] == str(tmp_path / "both" / "curved" / "solution.csv")
+    assert warm["converged"] and warm["J"] <= alone["J"] * (1 + 1e-6)
+    assert warm["iterations"] < alone["iterations"]
