@@ -1,17 +1,21 @@
-"""Set-up sweep throughput: point solves per minute with 1 and 2 Dask workers.
+"""Set-up sweep throughput: point solves per minute on the embedded Dask cluster and on an outside scheduler.
 
-Run: ``.venv/bin/python bench/bench_sweep.py [--points 6] [--intervals 40] [--qss-step 50]``.
+Run: ``.venv/bin/python bench/bench_sweep.py [--points 20] [--intervals 150] [--cold 2] [--no-outside]``.
 
-Coarse mesh by default (Darlington, curved surface, 40 LGR intervals of degree 3). The nominal
-is solved once first (one worker); each configuration then starts a fresh LocalCluster, re-uses
-that nominal (``nominal.npz``) and solves ``--points`` rear-spring points
-(``car.suspension.k_rl`` evenly from 42 to 78 kN/m, the same points in both configurations, each
-in a fresh folder), each warm-started from the nominal on the already-built NLP. Printed per
-configuration: solves per minute (points over the wall time from submission to the last result,
-worker start-up and model build included), mean wall time, CPU time (of the solving thread: the
-load-independent figure; first point per worker includes its model build) and IPOPT iterations
-per point, and the
-1-minute load average before and after (the machine is shared).
+Darlington, curved surface, ``--intervals`` LGR intervals of degree 3 (default 150, ``make demo``'s mesh).
+The nominal is solved once first (one worker); each configuration then re-uses that nominal
+(``nominal.npz``) and solves ``--points`` rear-spring points (``car.suspension.k_rl`` evenly from 42 to
+78 kN/m, the same points in every configuration, each in a fresh folder), each warm-started from the
+nominal on the already-built NLP. Configurations: the embedded LocalCluster with 1 and with 2 workers,
+and (unless ``--no-outside``) an outside cluster, ``dask scheduler`` and ``dask worker --nworkers 2``
+started here as separate processes, reached by its address (``sweep.scheduler``). Printed per
+configuration: solves per minute (points over the wall time from submission to the last result, worker
+start-up and model build included), mean wall time, CPU time (of the solving thread: the
+load-independent figure; first point per worker includes its model build) and IPOPT iterations per
+point, and the 1-minute load average before and after. Then ``--cold`` of the points solved cold (the
+quasi-steady guess and the scenario's continuation, as ``racesim solve`` with the spring changed), one
+after the other in this process: the warm start's speed-up is their mean wall time over the warm
+points' mean wall time (1 worker).
 """
 
 from __future__ import annotations
@@ -19,7 +23,10 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
+import time
 from pathlib import Path
 
 import attrs
@@ -38,11 +45,55 @@ def _load() -> str:
     return f"{os.getloadavg()[0]:.2f}"
 
 
+def _outside_cluster(folder: Path, workers: int) -> tuple[str, list[subprocess.Popen]]:
+    """``dask scheduler`` and ``dask worker --nworkers N`` as processes of their own; returns the address."""
+    dask = str(Path(sys.executable).with_name("dask"))
+    info = folder / "scheduler.json"
+    log = (folder / "dask.log").open("w")
+    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", str(info), "--port", "0",
+                               "--dashboard-address", ":0"], stdout=log, stderr=log)]  # fmt: skip
+    for _ in range(600):
+        if info.exists() and info.stat().st_size > 0:
+            break
+        time.sleep(0.1)
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", str(info), "--nworkers", str(workers),
+                                   "--nthreads", "1", "--no-nanny" if workers == 1 else "--nanny"],
+                                  stdout=log, stderr=log, env=env))  # fmt: skip
+    import json
+
+    from distributed import Client
+
+    address = json.loads(info.read_text())["address"]
+    with Client(address, timeout="30s") as client:
+        client.wait_for_workers(workers, timeout=120)
+    return address, procs
+
+
+def _cold_points(scenario: Path, values: list[float], folder: Path) -> list[tuple[float, int]]:
+    """Wall time (s) and iterations of cold solves of ``values`` of the rear spring rate."""
+    from racesim.lap.options import SolverOptions
+    from racesim.lap.solve import solve_scenario
+    from racesim.scenario import load_scenario
+
+    sc = load_scenario(scenario)
+    opts = sc.section("solver") or SolverOptions()
+    out = []
+    for k, value in enumerate(values):
+        car = sc.car().replace(K.removeprefix("car."), value)
+        t0 = time.perf_counter()
+        res = solve_scenario(sc, "curved", folder / f"cold{k}", opts=opts, car=car, progress=lambda line: None)
+        out.append((time.perf_counter() - t0, int(res.summary["iterations"])))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--points", type=int, default=6, help="points per configuration (default 6)")
-    ap.add_argument("--intervals", type=int, default=40)
-    ap.add_argument("--qss-step", type=float, default=50.0)
+    ap.add_argument("--points", type=int, default=20, help="points per configuration (default 20)")
+    ap.add_argument("--intervals", type=int, default=150)
+    ap.add_argument("--qss-step", type=float, default=40.0)
+    ap.add_argument("--cold", type=int, default=2, help="points solved cold for the warm start's speed-up")
+    ap.add_argument("--no-outside", action="store_true", help="skip the outside dask scheduler + worker")
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench_sweep_"))
     sc = tmp / "scenario.yaml"
@@ -54,7 +105,7 @@ def main() -> None:
             "car": str(ROOT / "cars" / "nascar_cup.yaml"),
             "track": str(ROOT / "tracks" / "darlington.yaml"),
             "surface": "curved",
-            "solver": {"intervals": args.intervals, "qss_step": args.qss_step},
+            "solver": {"intervals": args.intervals, "qss_step": args.qss_step, "coarse_intervals": [60, 120]},
         },
     )
     quiet = {"log": lambda s: None, "stream": open(os.devnull, "w")}
@@ -66,28 +117,45 @@ def main() -> None:
     )
     values = [float(v) for v in np.linspace(42e3, 78e3, args.points)]
     results = {}
-    for workers in (1, 2):
-        out = tmp / f"w{workers}"
-        out.mkdir()
-        for name in ("sweep.json", "nominal.npz", ".racesim-output"):
-            shutil.copy(tmp / "nominal" / name, out / name)
-        (out / "parts").mkdir()
-        cfg = attrs.evolve(base, dims=(parse_values(K, values),), workers=workers)
-        before = _load()
-        res = run_sweep(cfg, out, **quiet)
-        rate = res.solved_now / res.points_wall_s * 60.0
-        walls = [r["wall_s"] for r in res.rows]
-        iters = [r["iterations"] for r in res.rows]
-        cpu = [r["cpu_s"] for r in res.rows]
-        results[workers] = rate
-        cpu_rate = 60.0 / np.mean(cpu)
-        print(
-            f"{workers} worker(s): {res.solved_now} points in {res.points_wall_s:.1f} s = {rate:.2f} solves/min; "
-            f"per point {np.mean(walls):.1f} s wall, {np.mean(cpu):.1f} s CPU, {np.mean(iters):.0f} iterations; "
-            f"{res.failed} failed; {cpu_rate:.1f} solves per CPU-minute; "
-            f"load {before} -> {_load()}"
-        )
-    print(f"speed-up 2 vs 1 worker: {results[2] / results[1]:.2f}x (os.cpu_count() = {os.cpu_count()})")
+    configs: list[tuple[str, int, str | None]] = [("local", 1, None), ("local", 2, None)]
+    procs: list[subprocess.Popen] = []
+    if not args.no_outside:
+        address, procs = _outside_cluster(tmp, 2)
+        configs.append(("outside", 2, address))
+    try:
+        for kind, workers, address in configs:
+            out = tmp / f"{kind}{workers}"
+            out.mkdir()
+            for name in ("sweep.json", "nominal.npz", ".racesim-output"):
+                shutil.copy(tmp / "nominal" / name, out / name)
+            (out / "parts").mkdir()
+            cfg = attrs.evolve(base, dims=(parse_values(K, values),), workers=workers, scheduler=address)
+            before = _load()
+            res = run_sweep(cfg, out, **quiet)
+            rate = res.solved_now / res.points_wall_s * 60.0
+            walls = [r["wall_s"] for r in res.rows]
+            iters = [r["iterations"] for r in res.rows]
+            cpu = [r["cpu_s"] for r in res.rows]
+            results[(kind, workers)] = (rate, float(np.mean(walls)))
+            where = f"outside scheduler {address}" if address else "embedded LocalCluster"
+            print(
+                f"{where}, {workers} worker(s): {res.solved_now} points in {res.points_wall_s:.1f} s = "
+                f"{rate:.2f} solves/min; per point {np.mean(walls):.1f} s wall, {np.mean(cpu):.1f} s CPU, "
+                f"{np.mean(iters):.0f} iterations; {res.failed} failed; load {before} -> {_load()}",
+                flush=True,
+            )
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+            proc.wait(timeout=30)
+    print(f"speed-up 2 vs 1 worker: {results[('local', 2)][0] / results[('local', 1)][0]:.2f}x "
+          f"(os.cpu_count() = {os.cpu_count()})")  # fmt: skip
+    if args.cold:
+        cold = _cold_points(sc, values[: args.cold], tmp)
+        wall = float(np.mean([w for w, _ in cold]))
+        warm = results[("local", 1)][1]
+        print(f"cold points: {', '.join(f'{w:.1f} s ({i} iterations)' for w, i in cold)}; mean {wall:.1f} s "
+              f"against {warm:.1f} s warm (1 worker): the warm start is {wall / warm:.1f}x faster")  # fmt: skip
     shutil.rmtree(tmp, ignore_errors=True)
 
 
