@@ -37,13 +37,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=("paper", "multibody"),
         default="paper",
         help="the car model: the paper's (default) or the multibody car (racesim.model.multibody_car, one lap "
-        "following --reference)",
+        "following --reference, or the line and speeds of the path_following driver)",
     )
     parser.add_argument(
         "--speed-scale",
         type=float,
-        default=0.9,
-        help="multibody: the share of the reference's speeds to drive (default 0.9)",
+        default=None,
+        help="multibody: the share of the reference's speeds to drive (default 0.9 of a --reference, 1 of the "
+        "path_following driver's)",
     )
 
 
@@ -141,14 +142,19 @@ def _run_multibody(args: argparse.Namespace, sc) -> int:
     from racesim.io.outdir import prepare_output_dir
     from racesim.sim.multibody import run_multibody
 
+    driver = None
     if not args.reference:
-        raise ConfigError("the multibody car follows a reference lap", key="--reference", expected="a solution.csv")
-    if not 0.1 <= args.speed_scale <= 1.2:
-        raise ConfigError("out of range", key="--speed-scale", expected="from 0.1 to 1.2", found=args.speed_scale)
+        if sc.driver_model(args.driver) != "path_following":
+            raise ConfigError("the multibody car follows a reference lap or the path_following driver",
+                              key="--reference", expected="a solution.csv, or the driver path_following",
+                              found=f"driver {sc.driver_model(args.driver)}")  # fmt: skip
+        driver = sc.driver(args.driver)
+    scale = args.speed_scale if args.speed_scale is not None else (0.9 if args.reference else 1.0)
+    if not 0.1 <= scale <= 1.2:
+        raise ConfigError("out of range", key="--speed-scale", expected="from 0.1 to 1.2", found=scale)
     out = prepare_output_dir(Path(args.out), force=args.force, inputs=(args.scenario, args.reference))
-    summary = run_multibody(
-        sc, args.reference, out, speed_scale=args.speed_scale, say=lambda line: print(line, flush=True), rrd=args.rrd
-    )
+    summary = run_multibody(sc, args.reference, out, speed_scale=scale, say=lambda line: print(line, flush=True),
+                            rrd=args.rrd, driver=driver)  # fmt: skip
     laps = ", ".join(f"{x:.3f}" for x in summary["lap_time_s"]) or "none"
     print(f"multibody: laps {laps} s (reference {summary['reference_lap_time_s']:.3f} s at full speed); "
           f"stop: {summary['stop_reason']}")  # fmt: skip

@@ -208,6 +208,41 @@ def reference_from_csv(path: Any) -> dict[str, np.ndarray]:
     return {k: table.column(k) for k in (*REFERENCE_COLUMNS, *extra)}
 
 
+#: station step (m) of the reference made from a path-following driver's line and speeds
+PATH_STEP = 2.0
+
+
+def reference_from_path(surface: Any, chassis: Any, line: tuple[Any, Any] | None, speed: tuple[Any, Any] | float,
+                        step: float = PATH_STEP) -> dict[str, np.ndarray]:  # fmt: skip
+    """A reference lap (:data:`REFERENCE_COLUMNS`) from a path-following driver's line ``(s, n)`` (m; None: the
+    centre line) and speed (m/s, or a profile ``(s, v)``), at stations ``step`` m apart.
+
+    The line's heading ``chi = atan(n' / (1 - n Omega_z))`` and the yaw rate that follows it, ``omega_z =
+    s_dot (Omega_z + chi')`` with ``s_dot = u cos(chi) / (1 - n Omega_z)`` (eqs. 15, 23 on the ribbon's
+    centre-line curvature ``Omega_z``, rad/m), and the kinematic steer ``delta = (a + b) omega_z / u``: the
+    lap driver's feedback makes up for the car's under- or oversteer and for the banking."""
+    length = float(surface.length)
+    s = np.linspace(0.0, length, max(round(length / step), 8), endpoint=False)
+    step = length / s.size
+    n = np.zeros(s.size) if line is None else np.interp(s, np.asarray(line[0], float), np.asarray(line[1], float),
+                                                         period=length)  # fmt: skip
+    if isinstance(speed, (int, float)):
+        u = np.full(s.size, float(speed))
+    else:
+        u = np.interp(s, np.asarray(speed[0], float), np.asarray(speed[1], float), period=length)
+    names = list(surface.local_data_names)
+    omega = np.asarray(surface.local_data_grid(s), dtype=float)[names.index("Omega_z")]
+
+    def rate(values: np.ndarray) -> np.ndarray:
+        return (np.roll(values, -1) - np.roll(values, 1)) / (2.0 * step)  # the last step is length - s[-1]
+
+    chi = np.arctan2(rate(n), 1.0 - n * omega)
+    s_dot = u * np.cos(chi) / (1.0 - n * omega)
+    omega_z = s_dot * (omega + rate(np.unwrap(chi)))
+    delta = (chassis.a + chassis.b) * omega_z / u
+    return {"s": s, "u": u, "n": n, "chi": chi, "delta": delta, "omega_z": omega_z}
+
+
 def reference_lap_time(reference: dict[str, np.ndarray], length: float) -> float:
     """The reference's lap time (s): from its ``t`` column (the last time plus the rest of the lap at the last
     ``s_dot``), else the trapezoid of ``1 / u`` over the centre-line distance."""
@@ -218,12 +253,22 @@ def reference_lap_time(reference: dict[str, np.ndarray], length: float) -> float
     return float(np.sum(np.diff(s) * (inverse[1:] + inverse[:-1]) / 2))
 
 
+def path_reference(scenario: Any, driver: Any) -> tuple[dict[str, np.ndarray], str]:
+    """The reference lap of a path-following ``driver`` (:func:`reference_from_path`) and a line describing it."""
+    line = driver.line
+    speed = driver.speed_profile if driver.speed_profile is not None else float(driver.params.speed)
+    said = "the speed profile" if driver.speed_profile is not None else f"{float(driver.params.speed):g} m/s"
+    ref = reference_from_path(scenario.surface_model(), scenario.car().chassis, line, speed)
+    return ref, f"path_following driver: {said} on {'its line' if line is not None else 'the centre line'}"
+
+
 def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: float = 0.9, max_time: float = 120.0,
-                  say: Any = print, rrd: Any = None) -> dict[str, Any]:  # fmt: skip
+                  say: Any = print, rrd: Any = None, driver: Any = None) -> dict[str, Any]:  # fmt: skip
     """``racesim simulate --model multibody``: the scenario's car as the multibody car on its surface, one lap
-    following ``reference_path`` (the step compiled when the scenario's ``simulation.jit`` is true, the
-    default); writes ``summary.json`` and ``trajectory.csv`` (atomic) into ``out``, and with ``rrd`` a rerun
-    recording of every body (:func:`record_lap`)."""
+    following ``reference_path`` (a ``solution.csv``) or, when that is None, the line and speeds of the
+    path-following ``driver`` (:func:`path_reference`); the step is compiled when the scenario's
+    ``simulation.jit`` is true, the default. Writes ``summary.json`` and ``trajectory.csv`` (atomic) into
+    ``out``, and with ``rrd`` a rerun recording of every body (:func:`record_lap`)."""
     import json
     from pathlib import Path
 
@@ -234,11 +279,14 @@ def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: 
 
     car = scenario.car()
     surface = scenario.surface_model()
-    reference = reference_from_csv(reference_path)
+    if reference_path is not None:
+        reference, described = reference_from_csv(reference_path), str(reference_path)
+    else:
+        reference, described = path_reference(scenario, driver)
     mb = build(car, car.multibody)
     jit = (scenario.section("simulation") or SimulationOptions()).jit
     say(f"multibody car: {len(mb.tree.links)} bodies, {mb.tree.nq} + {mb.tree.nv} coordinates and "
-        f"{mb.n_slips} slips; {scenario.surface} surface; {speed_scale:.0%} of the reference's speeds")  # fmt: skip
+        f"{mb.n_slips} slips; {scenario.surface} surface; {speed_scale:.0%} of the speeds of {described}")  # fmt: skip
     result = drive_lap(mb, surface, reference, speed_scale=speed_scale, max_time=max_time, jit=jit,
                        progress=lambda t, s: say(f"  t = {t:6.1f} s  s = {s:8.1f} m"))  # fmt: skip
     S = result.samples
@@ -258,7 +306,7 @@ def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: 
         "travel_range_m": {c: [float(column[f"travel_{c}"].min()), float(column[f"travel_{c}"].max())]
                            for c in CORNERS} if len(S) else {},
         "scenario": str(scenario.source),
-        "reference": str(reference_path),
+        "reference": described,
     }  # fmt: skip
     if result.stop_reason == "diverged":
         summary["diverged"] = {"time_s": result.diverged_at, "states": list(result.blown)}

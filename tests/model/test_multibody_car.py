@@ -353,11 +353,43 @@ def test_it_drives_a_lap_of_the_curved_darlington_following_the_optimal_lap(tmp_
 
 
 def test_the_multibody_command_refuses_a_run_without_a_reference(capsys) -> None:
+    """Without ``--reference`` the multibody car needs the path-following driver's line and speeds."""
     from racesim.cli import main
 
-    rc = main(["simulate", str(ROOT / "scenarios" / "darlington.yaml"), "--model", "multibody"])
+    rc = main(["simulate", str(ROOT / "scenarios" / "darlington.yaml"), "--model", "multibody", "--driver", "replay"])
     err = capsys.readouterr().err
-    assert rc == 2 and "--reference" in err and err.count("\n") == 1
+    assert rc == 2 and "--reference" in err and "path_following" in err and err.count("\n") == 1
+
+
+def test_with_the_path_following_driver_it_laps_as_the_paper_model_does(tmp_path) -> None:
+    """``racesim simulate --model multibody --driver path_following``: the multibody car on the curved Darlington
+    follows the driver's line (here 1.5 m inside the centre line) at its 50 m/s, its reference made from
+    the line (heading, yaw rate and kinematic steer: ``reference_from_path``); the paper model's simulator
+    with the same driver laps in the same time (0.05 %; 0.01 % measured at 40 m/s on the centre line)."""
+    from racesim.drivers.path_following import PathFollowing, PathFollowingParams
+    from racesim.scenario import load_scenario
+    from racesim.sim.multibody import run_multibody
+    from racesim.sim.options import SimulationOptions
+    from racesim.sim.simulator import Simulator
+
+    scenario = load_scenario(ROOT / "scenarios" / "darlington.yaml")
+    length = scenario.surface_model().length
+    line = (np.array([0.0, length / 2]), np.array([-1.5, -1.5]))
+
+    def driver() -> PathFollowing:
+        return PathFollowing(PathFollowingParams(speed=50.0), line=line)
+
+    summary = run_multibody(scenario, None, tmp_path, speed_scale=1.0, max_time=60.0, say=lambda x: None,
+                            driver=driver())  # fmt: skip
+    assert summary["complete"] and summary["reference"] == "path_following driver: 50 m/s on its line"
+    opts = SimulationOptions(start_speed=50.0, start_n=-1.5, laps=1, max_time=60.0, progress_interval=0.0)
+    paper = Simulator(scenario.model(), driver(), opts).run()
+    assert paper.complete and len(paper.lap_times) == 1
+    assert summary["lap_time_s"][0] == pytest.approx(paper.lap_times[0], rel=5e-4)
+    from racesim.io.csvio import read_csv
+
+    n = read_csv(tmp_path / "trajectory.csv").column("n")
+    assert np.abs(n[len(n) // 10 :] + 1.5).max() < 0.5  # on the line once the start's transient has passed
 
 
 def test_the_recording_holds_every_body_as_its_own_entity(tmp_path, car) -> None:
