@@ -167,8 +167,13 @@ class CompiledStep:
             xn = np.asarray(res["xf"]).ravel()
             wn = np.asarray(res["zf"]).ravel()
         except RuntimeError:
-            xn = np.full(self.nx, np.nan)
-            wn = w1
+            try:
+                res = self.idas_retry(x0=x, z0=w1, p=u)
+                xn = np.asarray(res["xf"]).ravel()
+                wn = np.asarray(res["zf"]).ravel()
+            except RuntimeError:
+                xn = np.full(self.nx, np.nan)
+                wn = w1
         return np.asarray(rec).T.reshape(1, -1), xn, wn, t + h
 
     # ------------------------------------------------------------------ symbolic pieces
@@ -275,6 +280,11 @@ class CompiledStep:
             self.control_fn = compiled(ctrl) if opts.jit else ctrl
             tol = float(opts.idas_tolerance)
             self.idas = idas_integrator(self.stage, self.surface, h, {"abstol": tol, "reltol": tol})
+            # a step whose consistent initialisation fails (the replayed optimal Darlington lap at t = 2 s: IDAS's
+            # line search stalls) is taken again from the last step's loads, which are consistent already
+            self.idas_retry = idas_integrator(
+                self.stage, self.surface, h, {"abstol": tol, "reltol": tol, "calc_ic": False}
+            )
             self.steps_per_call = 1
 
 

@@ -170,6 +170,27 @@ def test_fixed_and_variable_step_agree(model):
     assert np.max(np.abs(rk.final_state - ida.final_state) / scale) < 1e-5
 
 
+def test_idas_goes_on_where_its_consistent_initialisation_fails():
+    """Replaying the optimal curved Darlington lap with IDAS: at t = 2 s (s = 158 m) the step's consistent
+    initialisation (``calc_ic``) fails its line search; the step is taken again from the last step's loads,
+    which are consistent, and the run goes on (it stopped there with a NaN state before) on the RK4 run's
+    track (the whole lap: 29.008551 s against 29.008553 s, ``bench/bench_sim.py --idas``)."""
+    from racesim.scenario import load_scenario
+
+    root = Path(__file__).resolve().parents[2]
+    sc = load_scenario(root / "scenarios" / "darlington.yaml")
+    model = sc.model()
+    reference = root / "tests" / "sim" / "data" / "darlington_curved_refined.csv"
+    runs = {}
+    for method in ("idas", "rk4"):
+        opts = vm(method=method, max_time=2.5, laps=1, output_interval=0.0)
+        runs[method] = Simulator(model, sc.driver("replay", reference=reference), opts).run()
+    ida, rk = runs["idas"], runs["rk4"]
+    assert ida.stop_reason == "max_time" and np.all(np.isfinite(ida.data))
+    assert ida.column("time")[-1] == pytest.approx(2.495)
+    assert ida.column("s")[-1] == pytest.approx(rk.column("s")[-1], abs=0.01)
+
+
 #: Times (s) where the distance-domain residual is compared: the same physical instants for every step,
 #: so each one's difference-quotient error scales as h^2 d3x/dt3(t). (The worst row over all rows is the
 #: first, t = h, inside the start transient where d3x/dt3 changes fast: that point moves with h and gives
