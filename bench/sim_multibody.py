@@ -140,7 +140,8 @@ def main(argv: list[str] | None = None) -> int:
         lap = drive_lap(car, sc.surface_model("curved"), reference, speed_scale=0.9, max_time=40.0, jit=args.jit)
         wall = time.perf_counter() - t0
         print(f"Darlington curved lap at 90 % of the optimal speeds: {lap.stop_reason}, {lap.lap_time:.3f} s simulated "
-              f"in {wall:.1f} s with build{' and compile' if args.jit else ''} ({lap.lap_time / wall:.1f}x real time)")  # fmt: skip
+              f"in {lap.wall_s:.2f} s of stepping ({lap.lap_time / lap.wall_s:.1f}x real time), {wall:.1f} s with "
+              f"build{' and compile' if args.jit else ''} ({lap.lap_time / wall:.1f}x)")  # fmt: skip
     r = measure_car(jit=args.jit)
     print(f"{'car':>6} {r['nq']:>5} {r['nv']:>5} {r['build_s']:>8.2f} {r['compile_s']:>9.1f} {'-':>8} "
           f"{r['rtf']:>12.1f} {r['finite']}   (the multibody car, {r['bodies']} bodies, + 8 slip states)")  # fmt: skip

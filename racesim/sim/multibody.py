@@ -25,6 +25,7 @@ and the entries that blew up are kept, and the rows before it) or at ``max_time`
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import attrs
@@ -62,6 +63,8 @@ class LapResult:
     #: state and the names of its non-finite entries (:func:`state_names`)
     diverged_at: float | None = None
     blown: tuple[str, ...] = ()
+    #: wall time of the stepping (s), without the build and the compile
+    wall_s: float = 0.0
 
 
 def state_names(car: Any) -> list[str]:
@@ -155,13 +158,15 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     x = np.r_[start, 0.0, 0.0]
     t, rows, states, reason, lap_time = 0.0, [], [], "max_time", None
     names = state_names(car)
+    started = time.perf_counter()
     for call in range(round(max_time / (steps_per_call * h))):
         x_next = np.asarray(chunk(x)[:, -1]).ravel()
         t_next = (call + 1) * steps_per_call * h
         bad = ~np.isfinite(x_next[: n_state + 1])
         if bad.any():  # the rows so far stay; the state that blew up is named
             blown = tuple(name for name, b in zip(names, bad) if b)
-            return LapResult(np.asarray(rows), None, "diverged", np.asarray(states), t_next, blown)
+            return LapResult(np.asarray(rows), None, "diverged", np.asarray(states), t_next, blown,
+                             time.perf_counter() - started)  # fmt: skip
         n, steer_now, hw_left, hw_right = (float(v) for v in observe(x_next))
         alphas = x_next[nq + nv + 4 : nq + nv + 8]
         travels = [x_next[tree.links[car.carriers[c]].q_index.start] for c in CORNERS]
@@ -178,7 +183,7 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
             x = x_next
             break
         x, t = x_next, t_next
-    return LapResult(np.asarray(rows), lap_time, reason, np.asarray(states))
+    return LapResult(np.asarray(rows), lap_time, reason, np.asarray(states), wall_s=time.perf_counter() - started)
 
 
 def _pedal_feed_forward(car: Any, refs: dict[str, ca.Function], s: Any, speed_scale: float) -> Any:
