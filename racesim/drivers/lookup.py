@@ -13,6 +13,7 @@ import casadi as ca
 import numpy as np
 
 from racesim.core.errors import ConfigError
+from racesim.core.periodic import periodic_rate
 
 
 def _grid(x: Any, values: Any, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -66,10 +67,7 @@ class PeriodicTable:
 
     def derivative(self, name: str = "lap_table_rate") -> PeriodicTable:
         """Table of ``d values / ds`` by central differences on the (periodic) grid."""
-        s, v, L = self.s, self.values, self.length
-        sp, vp = np.r_[s[1:], s[0] + L], np.r_[v[1:], v[0]]
-        sm, vm = np.r_[s[-1] - L, s[:-1]], np.r_[v[-1], v[:-1]]
-        return PeriodicTable(s, (vp - vm) / (sp - sm), L, name)
+        return PeriodicTable(self.s, periodic_rate(self.values, self.s, self.length), self.length, name)
 
 
 class PeriodicVectorTable:

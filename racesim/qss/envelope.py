@@ -24,6 +24,7 @@ import casadi as ca
 import numpy as np
 
 from racesim.chassis import CORNERS
+from racesim.core.periodic import periodic_rate
 from racesim.tyres.peaks import peak_slip_angles, peak_slip_ratios
 
 _FREE = ["v", "chi", "omega_z", "delta", *[f"kappa_{c}" for c in CORNERS]]
@@ -59,16 +60,6 @@ def station_constraints(path_names: tuple[str, ...] | list[str]) -> list[str]:
     return [name for name in path_names if not name.startswith(_EDGE_PREFIX)]
 
 
-def _periodic_rate(values: np.ndarray, s: np.ndarray, length: float) -> np.ndarray:
-    """d(values)/ds at the stations ``s`` of a closed lap of ``length`` m (periodic central differences)."""
-    if values.size < 3 or not np.any(values):
-        return np.zeros(values.size)
-    ds = np.roll(s, -1) - np.roll(s, 1)
-    ds[0] += length
-    ds[-1] += length
-    return (np.roll(values, -1) - np.roll(values, 1)) / ds
-
-
 class SteadyStates:
     """Batched steady-state NLPs of ``model`` (a :class:`~racesim.model.CarOnTrack`) along a line."""
 
@@ -85,8 +76,8 @@ class SteadyStates:
         omega_z = self.omega_z
         #: slope of the line n' and the rate chi' of its heading relative to the centre line (flat-ribbon
         #: kinematics, chi = atan(n' / (1 - n Omega_z))), per metre, by periodic central differences
-        self.dn_ds = _periodic_rate(n, self.s, L)
-        self.dchi_ds = _periodic_rate(np.arctan2(self.dn_ds, 1.0 - n * omega_z), self.s, L)
+        self.dn_ds = periodic_rate(n, self.s, L)
+        self.dchi_ds = periodic_rate(np.arctan2(self.dn_ds, 1.0 - n * omega_z), self.s, L)
         # the adaptive barrier: 13 IPOPT iterations a station solve against 20 (monotone), the same answers
         self.ipopt = {"print_level": 0, "tol": 1e-8, "max_iter": 300, "sb": "yes", "mu_strategy": "adaptive",
                       **(ipopt or {})}  # fmt: skip

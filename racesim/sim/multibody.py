@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 
 from racesim.chassis import CORNERS
+from racesim.core.periodic import periodic_rate
 from racesim.core.smooth import smooth_max
 from racesim.model.multibody_road import SurfaceRoad, rate_function, state_on_road
 from racesim.multibody.integrate import rk4_step
@@ -104,10 +105,8 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     length = road.length
     refs = {k: _periodic(f"ref_{k}", reference["s"], np.asarray(reference[k], float), length)
             for k in REFERENCE_COLUMNS[1:]}  # fmt: skip
-    s_ref, u_ref = np.asarray(reference["s"], float), np.asarray(reference["u"], float)
-    ahead, behind = np.r_[s_ref[1:], s_ref[0] + length], np.r_[s_ref[-1] - length, s_ref[:-1]]
-    slope = (np.roll(u_ref, -1) - np.roll(u_ref, 1)) / (ahead - behind)  # central differences round the lap
-    refs["du_ds"] = _periodic("ref_du_ds", s_ref, slope, length)
+    s_ref = np.asarray(reference["s"], float)
+    refs["du_ds"] = _periodic("ref_du_ds", s_ref, periodic_rate(reference["u"], s_ref, length), length)
     tree = car.tree
     nq, nv = tree.nq, tree.nv
     n_state = nq + nv + car.n_slips
@@ -228,7 +227,6 @@ def reference_from_path(surface: Any, chassis: Any, line: tuple[Any, Any] | None
     lap driver's feedback makes up for the car's under- or oversteer and for the banking."""
     length = float(surface.length)
     s = np.linspace(0.0, length, max(round(length / step), 8), endpoint=False)
-    step = length / s.size
     n = np.zeros(s.size) if line is None else np.interp(s, np.asarray(line[0], float), np.asarray(line[1], float),
                                                          period=length)  # fmt: skip
     if isinstance(speed, (int, float)):
@@ -237,13 +235,9 @@ def reference_from_path(surface: Any, chassis: Any, line: tuple[Any, Any] | None
         u = np.interp(s, np.asarray(speed[0], float), np.asarray(speed[1], float), period=length)
     names = list(surface.local_data_names)
     omega = np.asarray(surface.local_data_grid(s), dtype=float)[names.index("Omega_z")]
-
-    def rate(values: np.ndarray) -> np.ndarray:
-        return (np.roll(values, -1) - np.roll(values, 1)) / (2.0 * step)  # the last step is length - s[-1]
-
-    chi = np.arctan2(rate(n), 1.0 - n * omega)
+    chi = np.arctan2(periodic_rate(n, s, length), 1.0 - n * omega)  # within +-pi/2: 1 - n Omega_z > 0
     s_dot = u * np.cos(chi) / (1.0 - n * omega)
-    omega_z = s_dot * (omega + rate(np.unwrap(chi)))
+    omega_z = s_dot * (omega + periodic_rate(chi, s, length))
     delta = (chassis.a + chassis.b) * omega_z / u
     return {"s": s, "u": u, "n": n, "chi": chi, "delta": delta, "omega_z": omega_z}
 

@@ -115,6 +115,8 @@ class CompiledStep:
         self.step_fn: ca.Function | None = None
         self.control_fn: ca.Function | None = None
         self.idas: ca.Function | None = None
+        #: the same step without the consistent initialisation: taken when that fails
+        self.idas_retry: ca.Function | None = None
         self._fast: tuple[Any, Any, np.ndarray, list[np.ndarray]] | None = None
         self._build()
 
@@ -162,18 +164,14 @@ class CompiledStep:
         ins = [x, w, t] if self.symbolic else [x, w, t, self.targets(t, x, w)]
         u, w1, rec = self.control_fn(*ins)
         w1 = np.asarray(w1).ravel()
-        try:
-            res = self.idas(x0=x, z0=w1, p=u)
-            xn = np.asarray(res["xf"]).ravel()
-            wn = np.asarray(res["zf"]).ravel()
-        except RuntimeError:
+        xn, wn = np.full(self.nx, np.nan), w1  # both failed: the run stops on the NaN state
+        for integrator in (self.idas, self.idas_retry):
             try:
-                res = self.idas_retry(x0=x, z0=w1, p=u)
-                xn = np.asarray(res["xf"]).ravel()
-                wn = np.asarray(res["zf"]).ravel()
+                res = integrator(x0=x, z0=w1, p=u)
             except RuntimeError:
-                xn = np.full(self.nx, np.nan)
-                wn = w1
+                continue
+            xn, wn = np.asarray(res["xf"]).ravel(), np.asarray(res["zf"]).ravel()
+            break
         return np.asarray(rec).T.reshape(1, -1), xn, wn, t + h
 
     # ------------------------------------------------------------------ symbolic pieces
