@@ -139,7 +139,8 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         lap = drive_lap(car, sc.surface_model("curved"), reference, speed_scale=0.9, max_time=40.0, jit=args.jit)
         wall = time.perf_counter() - t0
-        print(f"Darlington curved lap at 90 % of the optimal speeds: {lap.stop_reason}, {lap.lap_time:.3f} s simulated "
+        print(f"Darlington curved lap at 90 % of the optimal speeds, RK4 at {1e3 * lap.step_s:.3f} ms (automatic): "
+              f"{lap.stop_reason}, {lap.lap_time:.3f} s simulated "
               f"in {lap.wall_s:.2f} s of stepping ({lap.lap_time / lap.wall_s:.1f}x real time), {wall:.1f} s with "
               f"build{' and compile' if args.jit else ''} ({lap.lap_time / wall:.1f}x)")  # fmt: skip
     r = measure_car(jit=args.jit)

@@ -3,12 +3,22 @@ MX expressions, and the projection of a wheel centre onto it (issue [L]).
 
 For a road surface (:class:`racesim.surfaces.road.RoadSurface`: a flat ribbon or variable camber) with
 centre line ``x_C(s)``, Darboux frame ``R(s) = Rz(theta) Ry(mu) Rx(phi)`` (columns ``t, n, m``; inertial
-axes, z down) and camber height ``m(s, n) = n^2 (a2 + n (a3 + n a4))`` (eq. 40), a wheel centre ``p``
-has its own ``s`` (where ``(p - x_C(s)) . t(s) = 0``: three Newton steps from a guess, the car's own
-``s``; each step divides by ``1`` where the exact slope is ``1 - (p - x_C) . t'``, within 2 % for a wheel
-near the road on Darlington's 180 m turns) and ``n = (p - x_C) . n``. The road there is the tangent
-plane through ``x_P(s, n) = x_C + n n + m m`` with the downward normal ``e_m`` of ``d_s x_P x d_n x_P``
-(the ``s``-derivative of the camber height left out: it changes with ``s`` over tens of metres).
+axes, z down) and camber height ``m(s, n) = n^2 (a2 + n (a3 + n a4))`` (eq. 40), a point ``p`` has its own
+``s``, where ``g(s) = (p - x_C(s)) . t(s) = 0``. The projection takes one Newton step from a reference
+``s_0`` (the car's own ``s``) with the exact slope ``g'(s_0) = -(1 - (p - x_C) . t'(s_0))``, a second with the
+same slope from the frame at that ``s_1``, and builds the contact from the frame at ``s_2``: ``n = (p -
+x_C(s_2)) . n(s_2)``, the road point ``x_C + delta t + n n + m m`` with the last residual ``delta = (p -
+x_C(s_2)) . t(s_2)``. Against a root-finder on the centre line (``tests/model/test_multibody_road.py``: wheel
+centres up to 2 m along the road from ``s_0``, anywhere across it) the road point is within 1.1e-6 m on the
+curved Darlington and on a 23 m ring banked 10 deg (the corpus' tightest corners). Five points (four wheels
+and the chassis origin) share the frame and its ``s``-derivative at ``s_0``: a rate evaluation evaluates the
+frame eleven times. The earlier projection, three slope-one Newton steps per point, took twenty (and four
+more for the driver's own projection of the chassis) and missed the road point by 3.4 cm on that ring: its
+error shrinks only by ``n / R`` a step.
+
+The road there is the tangent plane through ``x_P(s, n) = x_C + n n + m m`` with the downward normal
+``e_m`` of ``d_s x_P x d_n x_P`` (the ``s``-derivative of the camber height left out: it changes with ``s``
+over tens of metres).
 
 ``x_C(s)`` is a cubic B-spline through the centre line sampled every :data:`POSITION_STEP` m (the
 surface integrates its tangent numerically; the spline reproduces it to about 1e-6 m).
@@ -25,8 +35,6 @@ from racesim.chassis import CORNERS
 
 #: spacing of the centre-line samples of the symbolic ``x_C(s)``, m
 POSITION_STEP = 1.0
-#: Newton steps of the projection of a wheel centre onto the centre line
-PROJECTION_STEPS = 3
 
 
 def _rotation(theta: Any, mu: Any, phi: Any) -> Any:
@@ -57,22 +65,46 @@ class SurfaceRoad:
         theta = E[0] + centre.rate * sw
         R = _rotation(theta, E[1], E[2])
         self._frame = ca.Function("road_frame", [s], [ca.reshape(self._position(sw), 3, 1), R, E[5:8]])
+        # t'(s) = d/ds (cos th cos mu, sin th cos mu, -sin mu) from the heading and inclination rates
+        E1 = centre.spline.symbolic(sw, 1)
+        theta_s, mu_s = E1[0] + centre.rate, E1[1]
+        ct, st, cm, sm = ca.cos(theta), ca.sin(theta), ca.cos(E[1]), ca.sin(E[1])
+        tangent_rate = theta_s * ca.vertcat(-st * cm, ct * cm, 0) + mu_s * ca.vertcat(-ct * sm, -st * sm, -cm)
+        self._reference = ca.Function("road_reference", [s], [ca.reshape(self._position(sw), 3, 1), R[:, 0],
+                                                               tangent_rate])  # fmt: skip
 
     def under(self, p: Any, s_guess: Any) -> dict[str, Any]:
-        """The road under the point ``p`` (3, inertial, m): its ``s``, ``n`` (m), the road point (3) and the
-        downward unit normal (3); MX."""
-        s = s_guess
-        for _ in range(PROJECTION_STEPS):
-            x_c, R, _ = self._frame(s)
-            s = s + ca.dot(p - x_c, R[:, 0])
-        x_c, R, a = self._frame(s)
-        t, nn, m = R[:, 0], R[:, 1], R[:, 2]
-        n = ca.dot(p - x_c, nn)
-        height = n * n * (a[0] + n * (a[1] + n * a[2]))
-        slope = n * (2 * a[0] + n * (3 * a[1] + 4 * n * a[2]))  # dm/dn
-        normal = m - slope * nn
-        normal = normal / ca.sqrt(ca.dot(normal, normal))
-        return {"s": s, "n": n, "point": x_c + n * nn + height * m, "normal": normal, "tangent": t}
+        """The road under the point ``p`` (3, inertial, m) near ``s_guess`` (m, within a few metres): its
+        ``s``, ``n`` (m), the road point (3) and the downward unit normal (3), the tangent (3); MX."""
+        return self.under_many([p], s_guess)[0]
+
+    def under_many(self, points: list[Any], s_ref: Any) -> list[dict[str, Any]]:
+        """:meth:`under` for several points near ``s_ref``, sharing the frame there (module docstring)."""
+        x_0, t_0, t_rate = self._reference(s_ref)
+        found = []
+        for p in points:
+            d = p - x_0
+            stretch = 1 - ca.dot(d, t_rate)  # -g'(s_ref): ds of the point's foot per metre along t
+            s_1 = s_ref + ca.dot(d, t_0) / stretch
+            x_c, R, _ = self._frame(s_1)
+            s_2 = s_1 + ca.dot(p - x_c, R[:, 0]) / stretch  # a second step with the first's slope
+            x_c, R, a = self._frame(s_2)
+            t, nn, m = R[:, 0], R[:, 1], R[:, 2]
+            d = p - x_c
+            delta, n = ca.dot(d, t), ca.dot(d, nn)
+            height = n * n * (a[0] + n * (a[1] + n * a[2]))
+            slope = n * (2 * a[0] + n * (3 * a[1] + 4 * n * a[2]))  # dm/dn
+            normal = m - slope * nn
+            normal = normal / ca.sqrt(ca.dot(normal, normal))
+            point = x_c + delta * t + n * nn + height * m
+            found.append({"s": s_2 + delta / stretch, "n": n, "point": point, "normal": normal, "tangent": t})
+        return found
+
+    def projection_rate(self, p: Any, p_dot: Any, s_ref: Any) -> Any:
+        """``ds/dt`` (m/s) of the projection of the point ``p`` (m) moving at ``p_dot`` (m/s), from the frame
+        at ``s_ref`` (the point's own ``s`` or near it): ``p_dot . t / (1 - (p - x_C) . t')``."""
+        x_0, t_0, t_rate = self._reference(s_ref)
+        return ca.dot(p_dot, t_0) / (1 - ca.dot(p - x_0, t_rate))
 
     def pose(self, s: float, n: float) -> tuple[np.ndarray, np.ndarray]:
         """The road point (3, m) and frame (3x3, columns t, n, normal) at numeric ``(s, n)``: a start pose."""
@@ -89,38 +121,67 @@ class SurfaceRoad:
         )
 
 
-def rate_function(car: Any, road: SurfaceRoad) -> ca.Function:
-    """``(x, u) -> dx/dt`` (MX) of the multibody car ``car`` (:class:`racesim.model.multibody_car.MultibodyCar`)
-    on ``road``: ``x`` is the car's state followed by ``s_car`` (m), the centre-line distance of the chassis
-    origin, the guess from which each wheel's ``s`` is found; it moves at the chassis' speed along the road's
-    tangent and relaxes (10 1/s) onto the chassis' projected ``s``. ``u`` is (steering-wheel angle, throttle,
-    brake)."""
+#: rate (1/s) at which ``s_car`` relaxes onto the chassis origin's projection (it also moves at the
+#: projection's own rate, so it only takes out drift)
+S_CAR_RELAXATION = 10.0
+
+
+def car_rate_function(car: Any) -> ca.Function:
+    """``(x, u, points, normals) -> dx/dt`` (SX) of the multibody car ``car``
+    (:class:`racesim.model.multibody_car.MultibodyCar`) on given road planes: ``points`` and ``normals`` (3 x 5,
+    inertial, m and unit) under the four wheels (:data:`~racesim.chassis.CORNERS`) and the chassis origin;
+    ``u`` is (steering-wheel angle, throttle, brake)."""
     tree = car.tree
     n_state = tree.nq + tree.nv + car.n_slips
-    q = ca.SX.sym("q", tree.nq)
-    centres = car.wheel_centres(q)
-    chassis_origin = tree.placements(q)[0].r
-    points_fn = ca.Function("wheel_points", [q], [ca.horzcat(*[centres[c] for c in CORNERS]), chassis_origin])
     x = ca.SX.sym("x", n_state)
     u = ca.SX.sym("u", 3)
     P = ca.SX.sym("road_points", 3, 5)
     N = ca.SX.sym("road_normals", 3, 5)
     plane = {c: {"point": P[:, i], "normal": N[:, i]} for i, c in enumerate(CORNERS)}
     plane["chassis"] = {"point": P[:, 4], "normal": N[:, 4]}
-    sx_rates = ca.Function("mb_rates", [x, u, P, N], [car.rates(x, u, plane)])
-    chassis_velocity = ca.Function("chassis_velocity", [x], [ca.mtimes(tree.placements(x[: tree.nq])[0].rotation,
-                                                                        tree.velocities(x[: tree.nq], x[tree.nq : tree.nq + tree.nv])[0][3:])])  # fmt: skip
+    return ca.Function("mb_rates", [x, u, P, N], [car.rates(x, u, plane)], ["x", "u", "points", "normals"], ["dx"])
 
+
+def contact_function(car: Any, road: SurfaceRoad) -> ca.Function:
+    """``x -> (points, normals, s, n, tangent, normal, ds)`` (MX): for the car's state followed by ``s_car``
+    (m), the road planes under the four wheels and the chassis origin (3 x 5, as :func:`car_rate_function`
+    takes them), the chassis origin's own ``s`` and ``n`` (m), the road's tangent and downward normal there,
+    and ``d s_car / dt`` (m/s): the projection's rate plus :data:`S_CAR_RELAXATION` times its lag."""
+    tree = car.tree
+    n_state = tree.nq + tree.nv + car.n_slips
+    q = ca.SX.sym("q", tree.nq)
+    v = ca.SX.sym("v", tree.nv)
+    centres = car.wheel_centres(q)
+    chassis = tree.placements(q)[0]
+    chassis_velocity = ca.mtimes(chassis.rotation, tree.velocities(q, v)[0][3:])
+    points_fn = ca.Function("wheel_points", [q, v], [ca.horzcat(*[centres[c] for c in CORNERS]), chassis.r,
+                                                      chassis_velocity])  # fmt: skip
+    X = ca.MX.sym("x", n_state + 1)
+    s_car = X[n_state]
+    wheels, origin, velocity = points_fn(X[: tree.nq], X[tree.nq : tree.nq + tree.nv])
+    under = road.under_many([wheels[:, i] for i in range(4)] + [origin], s_car)
+    below = under[4]
+    ds = road.projection_rate(origin, velocity, s_car) + S_CAR_RELAXATION * (below["s"] - s_car)
+    return ca.Function(
+        "mb_road_contact", [X],
+        [ca.horzcat(*[r["point"] for r in under]), ca.horzcat(*[r["normal"] for r in under]), below["s"],
+         below["n"], below["tangent"], below["normal"], ds],
+        ["x"], ["points", "normals", "s", "n", "tangent", "normal", "ds"],
+    )  # fmt: skip
+
+
+def rate_function(car: Any, road: SurfaceRoad) -> ca.Function:
+    """``(x, u) -> dx/dt`` (MX) of the multibody car ``car`` on ``road``: ``x`` is the car's state followed by
+    ``s_car`` (m), the centre-line distance of the chassis origin, from which each wheel's ``s`` is found
+    (:func:`contact_function`); ``u`` is (steering-wheel angle, throttle, brake)."""
+    n_state = car.tree.nq + car.tree.nv + car.n_slips
+    contact = contact_function(car, road)
+    rates = car_rate_function(car)
     X = ca.MX.sym("x", n_state + 1)
     U = ca.MX.sym("u", 3)
-    s_car = X[n_state]
-    wheels, origin = points_fn(X[: tree.nq])
-    under = [road.under(wheels[:, i], s_car) for i in range(4)] + [road.under(origin, s_car)]
-    points = ca.horzcat(*[r["point"] for r in under])
-    normals = ca.horzcat(*[r["normal"] for r in under])
-    dx = sx_rates(X[:n_state], U, points, normals)
-    ds = ca.dot(chassis_velocity(X[:n_state]), under[4]["tangent"]) + 10.0 * (under[4]["s"] - s_car)
-    return ca.Function("mb_road_rates", [X, U], [ca.vertcat(dx, ds)], ["x", "u"], ["dx"])
+    c = contact(x=X)
+    dx = rates(X[:n_state], U, c["points"], c["normals"])
+    return ca.Function("mb_road_rates", [X, U], [ca.vertcat(dx, c["ds"])], ["x", "u"], ["dx"])
 
 
 def quaternion(R: np.ndarray) -> np.ndarray:

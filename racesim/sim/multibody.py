@@ -17,8 +17,9 @@ The driver is feed-forward from a reference lap (a ``solution.csv`` of the paper
   Without it the speed loop lags the braking into the turns: at 95 % of the optimal speeds the car
   reached Turn 3 2.6 m/s fast and slid off on its front tyres.
 
-The closed loop is one MX step (:func:`racesim.model.multibody_road.rate_function` and the driver), RK4
-at ``h`` seconds, advanced ``steps_per_call`` steps per call; a run stops after one lap, when the chassis
+The closed loop is one MX step (the road contact, :func:`racesim.model.multibody_road.contact_function`,
+shared by the car's rates and the driver), RK4 at ``h`` seconds (by default from the closed loop's fastest
+mode at the start: :func:`automatic_step`), advanced ``steps_per_call`` steps per call; a run stops after one lap, when the chassis
 leaves the track (``|n|`` beyond the half-width), when the state stops being finite (``diverged``: the time
 and the entries that blew up are kept, and the rows before it) or at ``max_time``.
 """
@@ -35,7 +36,7 @@ import numpy as np
 from racesim.chassis import CORNERS
 from racesim.core.periodic import periodic_rate
 from racesim.core.smooth import smooth_max
-from racesim.model.multibody_road import SurfaceRoad, rate_function, state_on_road
+from racesim.model.multibody_road import SurfaceRoad, car_rate_function, contact_function, state_on_road
 from racesim.multibody.integrate import rk4_step
 
 #: feedback gains of the steering (rad per m, per m s, per rad, per rad/s) and speed (per m/s, per m) loops
@@ -44,6 +45,17 @@ GAINS = {"n": 0.04, "n_integral": 0.008, "chi": 0.8, "yaw_rate": 0.05, "speed": 
 #: the paper's tyres peak at slip ratios of 0.038-0.051 (Table A3)
 SLIP_LIMIT, SLIP_BAND = 0.04, 0.02
 REFERENCE_COLUMNS = ("s", "u", "n", "chi", "delta", "omega_z")
+
+
+#: the automatic step: ``h |lambda|_max`` of the closed loop at the start (:func:`automatic_step`). RK4 is stable
+#: to about 2.8 along the tyres' lightly damped modes; on the curved Darlington their ``|lambda|`` rises from about
+#: 320 1/s at the start to 450 in the turns (loads), so 0.75 keeps the run at under half the limit. The default
+#: car gets 2.3 ms: the lap differs from a 0.5 ms run's by under a microsecond, the line by under 2e-6 m
+STEP_MODE_PRODUCT = 0.75
+#: bounds of the automatic step, s (the upper one keeps the lap line's and the events' resolution)
+STEP_BOUNDS = (1e-4, 5e-3)
+#: sample interval of :attr:`LapResult.samples` with the automatic step, s
+SAMPLE_INTERVAL = 0.1
 
 
 #: the columns of :attr:`LapResult.samples` (``alpha_c`` the transient slip angles, ``travel_c`` the bump travels)
@@ -66,6 +78,8 @@ class LapResult:
     blown: tuple[str, ...] = ()
     #: wall time of the stepping (s), without the build and the compile
     wall_s: float = 0.0
+    #: the RK4 step (s)
+    step_s: float = 0.0
 
 
 def state_names(car: Any) -> list[str]:
@@ -95,12 +109,14 @@ def _periodic(name: str, s: np.ndarray, values: np.ndarray, length: float) -> ca
 
 
 def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed_scale: float = 1.0,
-              h: float = 1e-3, steps_per_call: int = 100, max_time: float = 120.0,
+              h: float | None = None, steps_per_call: int | None = None, max_time: float = 120.0,
               progress: Any = None, jit: bool = False) -> LapResult:  # fmt: skip
     """Drive ``car`` (:class:`racesim.model.multibody_car.MultibodyCar`) one lap of ``surface`` from the
     reference's start (module docstring); ``reference`` maps :data:`REFERENCE_COLUMNS` to arrays over ``s``;
-    ``progress(t, s)`` is called every simulated second; ``jit`` compiles the step to C (cached by content
-    hash, :func:`racesim.sim.compile.compiled`)."""
+    ``h`` is the RK4 step (s; None: :func:`automatic_step`, a whole number of steps per
+    :data:`SAMPLE_INTERVAL`), ``steps_per_call`` the steps per sample (None: one sample every
+    :data:`SAMPLE_INTERVAL`); ``progress(t, s)`` is called every simulated second; ``jit`` compiles the step
+    to C (cached by content hash, :func:`racesim.sim.compile.compiled`)."""
     road = SurfaceRoad(surface)
     length = road.length
     refs = {k: _periodic(f"ref_{k}", reference["s"], np.asarray(reference[k], float), length)
@@ -110,14 +126,13 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     tree = car.tree
     nq, nv = tree.nq, tree.nv
     n_state = nq + nv + car.n_slips
-    f = rate_function(car, road)
+    rates = car_rate_function(car)
     X = ca.MX.sym("x", n_state + 3)  # the car, s_car, the two integrators of the driver
     q_sx = ca.SX.sym("q", nq)
-    chassis = tree.placements(q_sx)[0]
-    frame = ca.Function("chassis_frame", [q_sx], [chassis.rotation, chassis.r])
-    R, origin = frame(X[:nq])
+    frame = ca.Function("chassis_rotation", [q_sx], [tree.placements(q_sx)[0].rotation])
+    R = frame(X[:nq])
     s_car = X[n_state]
-    under = road.under(origin, s_car)
+    under = contact_function(car, road)(x=X[: n_state + 1])  # the wheels' road and the chassis' s, n, frame
     s_wrapped = s_car - length * ca.floor(s_car / length)
     ref = {k: fn(s_wrapped) for k, fn in refs.items()}
     lateral = ca.cross(under["normal"], under["tangent"])
@@ -141,7 +156,17 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     ease_throttle = ca.fmin(ca.fmax(1 - (driving - SLIP_LIMIT) / SLIP_BAND, 0), 1)
     throttle = ease_throttle * ca.fmin(ca.fmax(pedal, 0), 1)
     U = ca.vertcat(steer * car.params.rack_ratio, throttle, ease_brake * ca.fmin(ca.fmax(-pedal, 0), 1))
-    closed = ca.Function("closed_loop", [X], [ca.vertcat(f(X[: n_state + 1], U), n_error, speed_error)])
+    dx = rates(X[:n_state], U, under["points"], under["normals"])
+    closed = ca.Function("closed_loop", [X], [ca.vertcat(dx, under["ds"], n_error, speed_error)])
+    s0 = float(reference["s"][0])
+    start = state_on_road(car, road, s0, float(reference["n"][0]), speed_scale * float(reference["u"][0]),
+                          float(reference["omega_z"][0]))  # fmt: skip
+    x = np.r_[start, 0.0, 0.0]
+    if h is None:
+        steps = int(np.ceil(SAMPLE_INTERVAL / automatic_step(closed, x)))
+        h = SAMPLE_INTERVAL / steps
+        steps_per_call = steps_per_call or steps
+    steps_per_call = steps_per_call or max(round(SAMPLE_INTERVAL / h), 1)
     step = rk4_step(tree, closed, h, n_extra=car.n_slips + 3, name="mb_lap_step", symbol=ca.MX)
     chunk = step.mapaccum("mb_lap_chunk", steps_per_call)
     if jit:
@@ -151,10 +176,6 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
     observe = ca.Function("observe", [X], [under["n"], steer, surface.half_width_left(s_wrapped),
                                             surface.half_width_right(s_wrapped)])  # fmt: skip
 
-    s0 = float(reference["s"][0])
-    start = state_on_road(car, road, s0, float(reference["n"][0]), speed_scale * float(reference["u"][0]),
-                          float(reference["omega_z"][0]))  # fmt: skip
-    x = np.r_[start, 0.0, 0.0]
     t, rows, states, reason, lap_time = 0.0, [], [], "max_time", None
     names = state_names(car)
     started = time.perf_counter()
@@ -182,7 +203,21 @@ def drive_lap(car: Any, surface: Any, reference: dict[str, np.ndarray], *, speed
             x = x_next
             break
         x, t = x_next, t_next
-    return LapResult(np.asarray(rows), lap_time, reason, np.asarray(states), wall_s=time.perf_counter() - started)
+    return LapResult(np.asarray(rows), lap_time, reason, np.asarray(states), wall_s=time.perf_counter() - started,
+                     step_s=h)  # fmt: skip
+
+
+def automatic_step(closed_loop: ca.Function, x: np.ndarray) -> float:
+    """The RK4 step (s) for the closed loop ``closed_loop`` (``x -> dx/dt``) from the state ``x``:
+    :data:`STEP_MODE_PRODUCT` over the largest eigenvalue modulus of its Jacobian there, within
+    :data:`STEP_BOUNDS` (a stiffer car, tyres or springs, gets a shorter step)."""
+    X = ca.MX.sym("x", closed_loop.size1_in(0))
+    jacobian = ca.Function("closed_loop_jacobian", [X], [ca.jacobian(closed_loop(X), X)])
+    A = np.asarray(jacobian(x), dtype=float)
+    fastest = float(np.max(np.abs(np.linalg.eigvals(A)))) if np.all(np.isfinite(A)) else 0.0
+    if fastest <= 0.0:
+        return STEP_BOUNDS[1]
+    return float(np.clip(STEP_MODE_PRODUCT / fastest, *STEP_BOUNDS))
 
 
 def _pedal_feed_forward(car: Any, refs: dict[str, ca.Function], s: Any, speed_scale: float) -> Any:
@@ -301,6 +336,8 @@ def run_multibody(scenario: Any, reference_path: Any, out: Any, *, speed_scale: 
         "difference_from_scaled_reference_s": (result.lap_time - reference_time / speed_scale)
         if result.lap_time is not None else None,
         "simulated_time_s": float(S[-1, 0]) if len(S) else 0.0,
+        "step_s": result.step_s,
+        "stepping_wall_s": result.wall_s,
         "peak_slip_angle_rad": {c: float(np.abs(column[f"alpha_{c}"]).max()) for c in CORNERS} if len(S) else {},
         "travel_range_m": {c: [float(column[f"travel_{c}"].min()), float(column[f"travel_{c}"].max())]
                            for c in CORNERS} if len(S) else {},
