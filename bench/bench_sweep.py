@@ -5,9 +5,11 @@ Run: ``.venv/bin/python bench/bench_sweep.py [--points 20] [--intervals 150] [--
 Darlington, curved surface, ``--intervals`` LGR intervals of degree 3 (default 150, ``make demo``'s mesh).
 The nominal is solved once first (one worker); each configuration then re-uses that nominal
 (``nominal.npz``) and solves ``--points`` rear-spring points (``car.suspension.k_rl`` evenly from 42 to
-78 kN/m, the same points in every configuration, each in a fresh folder), each warm-started from the
-nominal on the already-built NLP. Configurations: the embedded LocalCluster with 1 and with 2 workers,
-and (unless ``--no-outside``) an outside cluster, ``dask scheduler`` and ``dask worker --nworkers 2``
+78 kN/m, the same points in every configuration, each in a fresh folder), warm-started on the
+already-built NLP. Configurations: the embedded LocalCluster with 1 and with 2 workers, every
+point from the nominal (``sweep.warm_start: nominal``); with 2 workers, each point from its nearest solved
+neighbour (``nearest``, the default: two chains outward from the nominal); and (unless ``--no-outside``),
+with ``nearest``, an outside cluster, ``dask scheduler`` and ``dask worker --nworkers 2``
 started here as separate processes, reached by its address (``sweep.scheduler``). Printed per
 configuration: solves per minute (points over the wall time from submission to the last result, worker
 start-up and model build included), mean wall time, CPU time (of the solving thread: the
@@ -117,29 +119,35 @@ def main() -> None:
     )
     values = [float(v) for v in np.linspace(42e3, 78e3, args.points)]
     results = {}
-    configs: list[tuple[str, int, str | None]] = [("local", 1, None), ("local", 2, None)]
+    configs: list[tuple[str, int, str | None, str]] = [("local", 1, None, "nominal"), ("local", 2, None, "nominal"),
+                                                        ("local", 2, None, "nearest")]  # fmt: skip
     procs: list[subprocess.Popen] = []
     if not args.no_outside:
         address, procs = _outside_cluster(tmp, 2)
-        configs.append(("outside", 2, address))
+        configs.append(("outside", 2, address, "nearest"))
+    laps: dict[str, dict[float, float]] = {}
     try:
-        for kind, workers, address in configs:
-            out = tmp / f"{kind}{workers}"
+        for kind, workers, address, start in configs:
+            out = tmp / f"{kind}{workers}{start}"
             out.mkdir()
             for name in ("sweep.json", "nominal.npz", ".racesim-output"):
                 shutil.copy(tmp / "nominal" / name, out / name)
             (out / "parts").mkdir()
-            cfg = attrs.evolve(base, dims=(parse_values(K, values),), workers=workers, scheduler=address)
+            cfg = attrs.evolve(base, dims=(parse_values(K, values),), workers=workers, scheduler=address,
+                               warm_start=start)  # fmt: skip
             before = _load()
             res = run_sweep(cfg, out, **quiet)
             rate = res.solved_now / res.points_wall_s * 60.0
             walls = [r["wall_s"] for r in res.rows]
             iters = [r["iterations"] for r in res.rows]
             cpu = [r["cpu_s"] for r in res.rows]
-            results[(kind, workers)] = (rate, float(np.mean(walls)))
+            results[(kind, workers, start)] = (rate, float(np.mean(walls)))
+            for r in res.rows:
+                laps.setdefault(start, {})[r[K]] = r["lap_time_s"]
             where = f"outside scheduler {address}" if address else "embedded LocalCluster"
             print(
-                f"{where}, {workers} worker(s): {res.solved_now} points in {res.points_wall_s:.1f} s = "
+                f"{where}, {workers} worker(s), warm start from the {start}: {res.solved_now} points in "
+                f"{res.points_wall_s:.1f} s = "
                 f"{rate:.2f} solves/min; per point {np.mean(walls):.1f} s wall, {np.mean(cpu):.1f} s CPU, "
                 f"{np.mean(iters):.0f} iterations; {res.failed} failed; load {before} -> {_load()}",
                 flush=True,
@@ -148,12 +156,21 @@ def main() -> None:
         for proc in reversed(procs):
             proc.terminate()
             proc.wait(timeout=30)
-    print(f"speed-up 2 vs 1 worker: {results[('local', 2)][0] / results[('local', 1)][0]:.2f}x "
-          f"(os.cpu_count() = {os.cpu_count()})")  # fmt: skip
+    print(f"speed-up 2 vs 1 worker: {results[('local', 2, 'nominal')][0] / results[('local', 1, 'nominal')][0]:.2f}x "
+          f"(os.cpu_count() = {os.cpu_count()}); from the nearest neighbour against the nominal (2 workers): "
+          f"{results[('local', 2, 'nearest')][0] / results[('local', 2, 'nominal')][0]:.2f}x")  # fmt: skip
+    both = [k for k in laps.get("nominal", {}) if k in laps.get("nearest", {})]
+    if both:
+        gaps = np.array([laps["nearest"][k] - laps["nominal"][k] for k in both])
+        print(
+            f"laps from the nearest neighbour minus from the nominal: {1e3 * gaps.min():+.3f} to "
+            f"{1e3 * gaps.max():+.3f} ms over {len(both)} points ({int((gaps < -1e-6).sum())} faster, "
+            f"{int((gaps > 1e-6).sum())} slower by more than 1 us)"
+        )
     if args.cold:
         cold = _cold_points(sc, values[: args.cold], tmp)
         wall = float(np.mean([w for w, _ in cold]))
-        warm = results[("local", 1)][1]
+        warm = results[("local", 1, "nominal")][1]
         print(f"cold points: {', '.join(f'{w:.1f} s ({i} iterations)' for w, i in cold)}; mean {wall:.1f} s "
               f"against {warm:.1f} s warm (1 worker): the warm start is {wall / warm:.1f}x faster")  # fmt: skip
     shutil.rmtree(tmp, ignore_errors=True)

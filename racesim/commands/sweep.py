@@ -13,7 +13,8 @@ NAME = "sweep"
 HELP = "set-up sweep: many minimum-lap-time solves over car parameters on a Dask cluster"
 DESCRIPTION = (
     "Solve the nominal car once, then one optimal-control solve per point, each re-using the built NLP with the "
-    "point's car parameters and warm-started from the nominal solution. FILE is a sweep YAML (schema_version, "
+    "point's car parameters and warm-started from its nearest solved neighbour or the nominal solution "
+    "(sweep.warm_start). FILE is a sweep YAML (schema_version, "
     "scenario, parameters, method, count, seed, ...) or a scenario (its sweep: section and/or --set). Results: "
     "OUT/results.parquet, best.csv, sensitivity.png; re-running into the same OUT solves only the missing points."
 )

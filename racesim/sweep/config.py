@@ -84,6 +84,12 @@ class SweepSection:
     point_max_iter: int | None = integer(
         "-", "IPOPT iteration limit of each point (default: solver.max_iter)", default=None, lower=1, upper=1_000_000
     )
+    warm_start: str = choice(
+        "where each point starts: `nearest` (from its nearest solved neighbour nearer than the nominal, the "
+        "nominal otherwise: chains outward from the nominal) or `nominal` (every point from the nominal)",
+        ("nearest", "nominal"),
+        default="nearest",
+    )
     workers: int = integer("-", "worker processes of the embedded Dask LocalCluster", default=2, lower=1,
                          upper=MAX_WORKERS)  # fmt: skip
     threads_per_worker: int = integer("-", "threads per worker", default=1, lower=1, upper=64)
@@ -125,6 +131,7 @@ class SweepConfig:
     surface: str | None = None
     solver: dict[str, Any] = attrs.field(factory=dict)
     point_max_iter: int | None = None
+    warm_start: str = "nearest"
     workers: int = 2
     threads_per_worker: int = 1
     scheduler: str | None = None

@@ -38,6 +38,7 @@ COLUMNS = (
     "solve_s",
     "max_violation",
     "worker",
+    "warm_start",
     "error",
 )
 
@@ -119,6 +120,7 @@ class Store:
             converged=pa.bool_(),
             iterations=pa.int64(),
             worker=pa.string(),
+            warm_start=pa.string(),
             error=pa.string(),
         )
         schema = pa.schema([(c, types[c]) for c in columns])

@@ -12,6 +12,11 @@ component models) and warm-starts from the nominal primal and dual values::
 The nominal is solved once (:func:`solve_nominal`, from the quasi-steady lap) and its NLP
 vectors ``w, lam_x, lam_g`` travel to the other workers as plain arrays (:class:`NominalData`).
 
+With ``sweep.warm_start: nearest`` (the default) a point starts instead from a solved neighbour, its
+parent in the sweep's start tree (:func:`racesim.sweep.runner.start_tree`): the parent's task returns
+its NLP vectors with its row (:class:`PointStart`, under ``ROW_START``), which Dask hands to the child.
+A parent that did not converge hands on nothing and the child starts from the nominal.
+
 Symbols: ``p`` car parameter vector (SI), ``w`` scaled NLP primal, ``lam_x``/``lam_g`` bound and
 constraint multipliers, ``t_lap`` lap time (s).
 """
@@ -97,6 +102,23 @@ class NominalData:
             return None
 
 
+#: the key of a point's row under which its task returns its :class:`PointStart` (taken off before the row is stored)
+ROW_START = "_start"
+
+
+@attrs.frozen
+class PointStart:
+    """A converged point's NLP vectors: the warm start of its children in the start tree."""
+
+    point: str
+    w: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    parameters: np.ndarray
+    J: float
+    status: str
+
+
 class _Entry:
     """A worker's built model: scenario, nominal car, backend, and the nominal warm start once known."""
 
@@ -119,30 +141,35 @@ class _Entry:
 
     def warm_from(self, data: NominalData) -> Any:
         if self.warm is None:
-            from racesim.ocp.solution import OCPSolution
-
-            nlp = self.backend.transcribe(self.backend.mesh)
-            X, U, Z = nlp.unpack(data.w)
-            self.warm = OCPSolution(
-                problem=self.backend.problem,
-                mesh=self.backend.mesh,
-                x=X,
-                u=U,
-                z=Z,
-                J=float(data.summary["J"]),
-                status=data.summary["status"],
-                converged=True,
-                iterations=0,
-                build_time=0.0,
-                solve_time=0.0,
-                max_violation=0.0,
-                parameters=data.parameters,
-                w=data.w,
-                lam_x=data.lam_x,
-                lam_g=data.lam_g,
-                backend=self.backend.key,
-            )
+            self.warm = self.solution(data.w, data.lam_x, data.lam_g, data.parameters, float(data.summary["J"]),
+                                      data.summary["status"])  # fmt: skip
         return self.warm
+
+    def solution(self, w: Any, lam_x: Any, lam_g: Any, parameters: Any, J: float, status: str) -> Any:
+        """An :class:`~racesim.ocp.solution.OCPSolution` on the built mesh from NLP vectors (a warm start)."""
+        from racesim.ocp.solution import OCPSolution
+
+        nlp = self.backend.transcribe(self.backend.mesh)
+        X, U, Z = nlp.unpack(w)
+        return OCPSolution(
+            problem=self.backend.problem,
+            mesh=self.backend.mesh,
+            x=X,
+            u=U,
+            z=Z,
+            J=J,
+            status=status,
+            converged=True,
+            iterations=0,
+            build_time=0.0,
+            solve_time=0.0,
+            max_violation=0.0,
+            parameters=parameters,
+            w=w,
+            lam_x=lam_x,
+            lam_g=lam_g,
+            backend=self.backend.key,
+        )
 
 
 def _entry(spec: ModelSpec) -> tuple[_Entry, bool]:
@@ -198,9 +225,17 @@ def solve_nominal(spec: ModelSpec) -> NominalData:
 
 
 def solve_point(
-    spec: ModelSpec, nominal: NominalData, values: dict[str, float], point: str, max_iter: int | None = None
+    spec: ModelSpec,
+    nominal: NominalData,
+    values: dict[str, float],
+    point: str,
+    max_iter: int | None = None,
+    parent: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """One sweep point: its car parameters into the built NLP, warm start from the nominal.
+    """One sweep point: its car parameters into the built NLP, warm start from its ``parent``'s row (its
+    :class:`PointStart` under :data:`ROW_START`) or, without one, from the nominal. The row names the start
+    (``warm_start``: ``nominal`` or the parent's point id) and, when the point converged, carries its own
+    :class:`PointStart` for its children.
 
     Never raises for a bad point: the row carries ``error`` (e.g. a parameter value outside its
     bounds) and ``converged: false``.
@@ -221,6 +256,8 @@ def solve_point(
         "worker": worker_name(),
         "error": "",
         "built_here": False,
+        "warm_start": "nominal",
+        ROW_START: None,
     }
     try:
         entry, built = _entry(spec)
@@ -230,7 +267,12 @@ def solve_point(
             raise ValueError(f"the point's parameters ({layout.size}) are not laid out as the built model's "
                              f"({entry.model.parameter_layout.size})")  # fmt: skip
         p = layout.values
-        warm = entry.warm_from(nominal)
+        start = parent.get(ROW_START) if parent is not None else None
+        if start is not None:
+            warm = entry.solution(start.w, start.lam_x, start.lam_g, start.parameters, start.J, start.status)
+            row["warm_start"] = start.point
+        else:
+            warm = entry.warm_from(nominal)
         limit = entry.base_max_iter if max_iter is None else int(max_iter)
         entry.backend.options["ipopt.max_iter"] = limit
         sol = entry.backend.solve(warm_start=warm, parameters=p)
@@ -243,6 +285,9 @@ def solve_point(
             solve_s=float(sol.solve_time),
         )
         row["delta_lap_s"] = row["lap_time_s"] - float(nominal.summary["lap_time_s"])
+        if sol.converged and sol.w is not None and sol.lam_x is not None and sol.lam_g is not None:
+            row[ROW_START] = PointStart(point, np.asarray(sol.w), np.asarray(sol.lam_x), np.asarray(sol.lam_g),
+                                        np.asarray(p), float(sol.J), sol.status)  # fmt: skip
     except Exception as exc:  # a bad point is a result, not a crash of the sweep
         row["error"] = f"{type(exc).__name__}: {exc}"
         row["traceback"] = traceback.format_exc(limit=4)

@@ -169,3 +169,31 @@ def test_point_iteration_limit_gives_unconverged_rows_and_keeps_other_parts(firs
     assert best[0] == "point,car.suspension.k_rl,lap_time_s,delta_lap_s,iterations"
     # only converged points are ranked: the nominal when IPOPT accepted it, never the other one
     assert [line.split(",")[1] for line in best[1:]] == (["50750"] if nominal["converged"] else [])
+
+
+def test_chained_points_start_from_their_neighbours_and_reach_the_nominal_starts_optima(tmp_path):
+    """``warm_start: nearest`` (the default): of three spring rates above the nominal, the nearest starts
+    from the nominal and each other from the one before it (``warm_start`` names it); the laps agree with
+    a sweep of the same points all started from the nominal (``sweep.warm_start: nominal``) to 1e-4 s."""
+    sc = _scenario(tmp_path)
+    laps = {}
+    for mode in ("nearest", "nominal"):
+        scenario = sc
+        if mode == "nominal":
+            data = yamlio.load(sc)
+            data["sweep"] = {"warm_start": "nominal"}
+            scenario = tmp_path / "nominal_starts.yaml"
+            yamlio.dump(scenario, data)
+        out = tmp_path / mode
+        proc = subprocess.run(_cmd(scenario, out, "53e3,56e3,59e3"), capture_output=True, text=True, timeout=400)
+        assert proc.returncode == 0, proc.stderr
+        rows = _rows(out)
+        assert all(r["converged"] for r in rows.values())
+        laps[mode] = {k: r["lap_time_s"] for k, r in rows.items()}
+        starts = {k: r["warm_start"] for k, r in rows.items()}
+        if mode == "nearest":
+            assert starts == {53e3: "nominal", 56e3: point_id({K: 53e3}), 59e3: point_id({K: 56e3})}
+        else:
+            assert set(starts.values()) == {"nominal"}
+    for k, lap in laps["nominal"].items():
+        assert laps["nearest"][k] == pytest.approx(lap, abs=1e-4)
