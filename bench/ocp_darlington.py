@@ -15,7 +15,7 @@ do: it prints the number of sliding spans instead). The solver options are the s
     .venv/bin/python bench/ocp_darlington.py --intervals 500 --jit off   # CasADi's virtual machine only
 
 ``--jit auto`` (the default) is what ``racesim solve`` does with the shipped scenario: the interval
-derivatives are compiled from 600 collocation points on when a C compiler is found (a row marked
+derivatives are compiled from 400 collocation points on (``JIT_MIN_POINTS``) when a C compiler is found (a row marked
 ``(jit)``). The build column then includes the one-off C compilation (about a minute) the first
 time; it is cached by content hash, so later rows and runs load it: run twice for the cached figure.
 """

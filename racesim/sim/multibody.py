@@ -18,9 +18,9 @@ The driver is feed-forward from a reference lap (a ``solution.csv`` of the paper
   reached Turn 3 2.6 m/s fast and slid off on its front tyres.
 
 The closed loop is one MX step (the road contact, :func:`racesim.model.multibody_road.contact_function`,
-shared by the car's rates and the driver), RK4 at ``h`` seconds (by default from the closed loop's fastest
-mode at the start: :func:`automatic_step`), advanced ``steps_per_call`` steps per call; a run stops after one lap, when the chassis
-leaves the track (``|n|`` beyond the half-width), when the state stops being finite (``diverged``: the time
+shared by the car's rates and the driver), RK4 at ``h`` seconds (by default from the closed loop's
+fastest mode at the start: :func:`automatic_step`), advanced ``steps_per_call`` steps per call; a run
+stops after one lap, when the chassis leaves the track (``|n|`` beyond the half-width), when the state stops being finite (``diverged``: the time
 and the entries that blew up are kept, and the rows before it) or at ``max_time``.
 """
 
@@ -50,7 +50,8 @@ REFERENCE_COLUMNS = ("s", "u", "n", "chi", "delta", "omega_z")
 #: the automatic step: ``h |lambda|_max`` of the closed loop at the start (:func:`automatic_step`). RK4 is stable
 #: to about 2.8 along the tyres' lightly damped modes; on the curved Darlington their ``|lambda|`` rises from about
 #: 320 1/s at the start to 450 in the turns (loads), so 0.75 keeps the run at under half the limit. The default
-#: car gets 2.3 ms: the lap differs from a 0.5 ms run's by under a microsecond, the line by under 2e-6 m
+#: car gets 2.3 ms; at 2 and 2.5 ms its lap differs from a 0.5 ms run's by under a microsecond, its line by
+#: 2e-6 and 5e-6 m
 STEP_MODE_PRODUCT = 0.75
 #: bounds of the automatic step, s (the upper one keeps the lap line's and the events' resolution)
 STEP_BOUNDS = (1e-4, 5e-3)

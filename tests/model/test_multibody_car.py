@@ -562,3 +562,31 @@ def test_it_drives_a_lap_of_the_flat_darlington_too() -> None:
     result = drive_lap(build(car, car.multibody), surface, reference, speed_scale=0.95, max_time=1.1 * optimal / 0.95)
     assert result.stop_reason == "lap"
     assert result.lap_time == pytest.approx(optimal / 0.95, rel=1e-3)
+
+
+def test_the_automatic_step_follows_the_cars_stiffness_and_keeps_the_run_accurate() -> None:
+    """``drive_lap`` without ``h``: the step comes from the closed loop's fastest mode (``automatic_step``).
+    The default car on the curved Darlington gets 1.5-3.5 ms; the reduced data of the ring tests (tyres
+    ten times stiffer radially, nearly massless wheels) under a third of it. Over the first 2 s at 90 % of
+    the optimal lap's speeds the default car's samples at the automatic step agree with a run at a quarter
+    of it: the line and the speed to 1e-6 (m, m/s), the travels to 1e-7 m (3e-8, 3e-8 and 9e-9 measured;
+    a 5 ms step misses the speed by 1.3e-6 m/s, a 10 ms one the line by 2 cm)."""
+    from racesim.scenario import load_scenario
+    from racesim.sim.multibody import SAMPLE_COLUMNS, drive_lap, reference_from_csv
+
+    scenario = load_scenario(ROOT / "scenarios" / "darlington.yaml")
+    car, surface = scenario.car(), scenario.surface_model()
+    reference = reference_from_csv(ROOT / "tests" / "sim" / "data" / "darlington_curved_refined.csv")
+    default = drive_lap(build(car, MultibodyCarData()), surface, reference, speed_scale=0.9, max_time=2.0)
+    assert 1.5e-3 <= default.step_s <= 3.5e-3
+    rigid = drive_lap(build(car, attrs.evolve(MultibodyCarData(), **REDUCED)), surface, reference,
+                      speed_scale=0.9, max_time=0.1)  # fmt: skip
+    assert rigid.step_s < default.step_s / 3
+    fine = drive_lap(build(car, MultibodyCarData()), surface, reference, speed_scale=0.9, max_time=2.0,
+                     h=default.step_s / 4)  # fmt: skip
+    assert default.samples.shape == fine.samples.shape
+    column = {name: i for i, name in enumerate(SAMPLE_COLUMNS)}
+    difference = np.abs(default.samples - fine.samples)
+    assert difference[:, column["n"]].max() < 1e-6
+    assert difference[:, column["u"]].max() < 1e-6
+    assert max(difference[:, column[f"travel_{c}"]].max() for c in CORNERS) < 1e-7
