@@ -174,7 +174,9 @@ def test_point_iteration_limit_gives_unconverged_rows_and_keeps_other_parts(firs
 def test_chained_points_start_from_their_neighbours_and_reach_the_nominal_starts_optima(tmp_path):
     """``warm_start: nearest`` (the default): of three spring rates above the nominal, the nearest starts
     from the nominal and each other from the one before it (``warm_start`` names it); the laps agree with
-    a sweep of the same points all started from the nominal (``sweep.warm_start: nominal``) to 1e-4 s."""
+    a sweep of the same points all started from the nominal (``sweep.warm_start: nominal``) to 1e-4 s. A
+    point that does not converge (one iteration a point) hands nothing on: its child starts from the
+    nominal."""
     sc = _scenario(tmp_path)
     laps = {}
     for mode in ("nearest", "nominal"):
@@ -197,3 +199,11 @@ def test_chained_points_start_from_their_neighbours_and_reach_the_nominal_starts
             assert set(starts.values()) == {"nominal"}
     for k, lap in laps["nominal"].items():
         assert laps["nearest"][k] == pytest.approx(lap, abs=1e-4)
+    # a point that does not converge hands nothing on: with one iteration a point, every one starts from the nominal
+    out = tmp_path / "nearest"
+    proc = subprocess.run([*_cmd(sc, out, "53e3,56e3,59e3"), "--point-max-iter", "1"], capture_output=True,
+                          text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    rows = _rows(out)
+    assert not any(r["converged"] for r in rows.values())
+    assert {r["warm_start"] for r in rows.values()} == {"nominal"}
