@@ -298,6 +298,9 @@ def _run_sweep(
             order, parents = start_tree([values for _, values in todo], nominal_values)
             if cfg.warm_start == "nominal":
                 parents = [None] * len(todo)
+            chained = sum(parent is not None for parent in parents)
+            log(f"warm starts (sweep.warm_start: {cfg.warm_start}): {chained} points from a solved neighbour, "
+                f"{len(todo) - chained} from the nominal")  # fmt: skip
             by_index: dict[int, Any] = {}
             children = [0] * len(todo)
             for i in order:  # parents first: a point is submitted after the point it starts from

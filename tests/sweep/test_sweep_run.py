@@ -195,6 +195,7 @@ def test_chained_points_start_from_their_neighbours_and_reach_the_nominal_starts
         starts = {k: r["warm_start"] for k, r in rows.items()}
         if mode == "nearest":
             assert starts == {53e3: "nominal", 56e3: point_id({K: 53e3}), 59e3: point_id({K: 56e3})}
+            assert "2 points from a solved neighbour, 1 from the nominal" in proc.stdout
         else:
             assert set(starts.values()) == {"nominal"}
     for k, lap in laps["nominal"].items():
