@@ -99,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
         choices=("auto", "on", "off"),
         default="auto",
         help="compile the interval derivatives (cached; see SolverOptions.jit); auto (default): as `racesim solve` "
-        "decides (from 600 collocation points when a C compiler is found)",
+        "decides (from 400 collocation points when a C compiler is found)",
     )
     ap.add_argument("--cold-barrier", choices=("auto", "adaptive", "monotone"), default=None,
                     help="solver.cold_barrier (default: the scenario's, auto)")  # fmt: skip
