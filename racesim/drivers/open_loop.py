@@ -60,6 +60,13 @@ class OpenLoop(Driver):
                     isinstance(x, (int, float)) and not isinstance(x, bool) for x in v
                 ):
                     raise ConfigError("wrong type", file=file, key=f"{key}.{k}", expected="a list of numbers", found=v)
+                try:
+                    finite = bool(np.all(np.isfinite(np.asarray(v, float))))
+                except OverflowError:  # an integer beyond float range
+                    finite = False
+                if not finite:
+                    raise ConfigError("bad value", file=file, key=f"{key}.{k}", expected="a list of finite numbers",
+                                      found=v)  # fmt: skip
                 series[k] = v
             n = len(series.get("time", []))
             for k, v in series.items():

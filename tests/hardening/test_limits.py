@@ -172,8 +172,10 @@ def test_simulation_section_non_finite(section, key):
         ("{model: path_following, speed: .nan}", "driver.speed"),
         ("{model: path_following, preview_time: .inf}", "driver.preview_time"),
         ("{model: replay, lateral_gain: .nan}", "driver.lateral_gain"),
-        ("{model: open_loop, time: [0, .inf], throttle: [0, 1]}", "driver"),
-        ("{model: open_loop, time: [0, 1], throttle: [0, .nan]}", "driver"),
+        ("{model: open_loop, time: [0, .inf], throttle: [0, 1]}", "driver.time"),
+        ("{model: open_loop, time: [0, 1], throttle: [0, .nan]}", "driver.throttle"),
+        # an integer beyond float range (found by the randomised fuzzing: it raised OverflowError)
+        ("{model: open_loop, time: [0, 1" + "0" * 400 + "]}", "driver.time"),
     ],
 )
 def test_driver_section_non_finite(tmp_path, driver, key, capsys):
