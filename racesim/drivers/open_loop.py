@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from racesim.core.errors import ConfigError
+from racesim.core.fields import finite
 from racesim.drivers.base import Driver
 from racesim.drivers.lookup import Table
 from racesim.io.csvio import read_csv
@@ -60,11 +61,7 @@ class OpenLoop(Driver):
                     isinstance(x, (int, float)) and not isinstance(x, bool) for x in v
                 ):
                     raise ConfigError("wrong type", file=file, key=f"{key}.{k}", expected="a list of numbers", found=v)
-                try:
-                    finite = bool(np.all(np.isfinite(np.asarray(v, float))))
-                except OverflowError:  # an integer beyond float range
-                    finite = False
-                if not finite:
+                if not all(finite(x) for x in v):  # an integer beyond float range counts as not finite
                     raise ConfigError("bad value", file=file, key=f"{key}.{k}", expected="a list of finite numbers",
                                       found=v)  # fmt: skip
                 series[k] = v

@@ -78,11 +78,13 @@ class SurfaceRoad:
         ``s``, ``n`` (m), the road point (3) and the downward unit normal (3), the tangent (3); MX."""
         return self.under_many([p], s_guess)[0]
 
-    def under_many(self, points: list[Any], s_ref: Any) -> list[dict[str, Any]]:
-        """:meth:`under` for several points near ``s_ref``, sharing the frame there (module docstring)."""
+    def under_many(self, points: list[Any], s_ref: Any, velocities: list[Any] | None = None) -> list[dict[str, Any]]:
+        """:meth:`under` for several points near ``s_ref``, sharing the frame there (module docstring). With
+        ``velocities`` (m/s, one per point, or None), a point's entry also has ``s_rate``, the rate (m/s) of
+        its projection from the frame at ``s_ref``: ``p_dot . t / (1 - (p - x_C) . t')``."""
         x_0, t_0, t_rate = self._reference(s_ref)
         found = []
-        for p in points:
+        for i, p in enumerate(points):
             d = p - x_0
             stretch = 1 - ca.dot(d, t_rate)  # -g'(s_ref): ds of the point's foot per metre along t
             s_1 = s_ref + ca.dot(d, t_0) / stretch
@@ -98,13 +100,9 @@ class SurfaceRoad:
             normal = normal / ca.sqrt(ca.dot(normal, normal))
             point = x_c + delta * t + n * nn + height * m
             found.append({"s": s_2 + delta / stretch, "n": n, "point": point, "normal": normal, "tangent": t})
+            if velocities is not None and velocities[i] is not None:
+                found[-1]["s_rate"] = ca.dot(velocities[i], t_0) / stretch
         return found
-
-    def projection_rate(self, p: Any, p_dot: Any, s_ref: Any) -> Any:
-        """``ds/dt`` (m/s) of the projection of the point ``p`` (m) moving at ``p_dot`` (m/s), from the frame
-        at ``s_ref`` (the point's own ``s`` or near it): ``p_dot . t / (1 - (p - x_C) . t')``."""
-        x_0, t_0, t_rate = self._reference(s_ref)
-        return ca.dot(p_dot, t_0) / (1 - ca.dot(p - x_0, t_rate))
 
     def pose(self, s: float, n: float) -> tuple[np.ndarray, np.ndarray]:
         """The road point (3, m) and frame (3x3, columns t, n, normal) at numeric ``(s, n)``: a start pose."""
@@ -159,9 +157,9 @@ def contact_function(car: Any, road: SurfaceRoad) -> ca.Function:
     X = ca.MX.sym("x", n_state + 1)
     s_car = X[n_state]
     wheels, origin, velocity = points_fn(X[: tree.nq], X[tree.nq : tree.nq + tree.nv])
-    under = road.under_many([wheels[:, i] for i in range(4)] + [origin], s_car)
+    under = road.under_many([wheels[:, i] for i in range(4)] + [origin], s_car, [None] * 4 + [velocity])
     below = under[4]
-    ds = road.projection_rate(origin, velocity, s_car) + S_CAR_RELAXATION * (below["s"] - s_car)
+    ds = below["s_rate"] + S_CAR_RELAXATION * (below["s"] - s_car)
     return ca.Function(
         "mb_road_contact", [X],
         [ca.horzcat(*[r["point"] for r in under]), ca.horzcat(*[r["normal"] for r in under]), below["s"],

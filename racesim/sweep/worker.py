@@ -76,6 +76,24 @@ def model_key(scenario: Any, surface: str, solver: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+#: the key of a point's row under which its task returns its :class:`PointStart` (taken off before the row is stored)
+ROW_START = "_start"
+
+
+@attrs.frozen
+class PointStart:
+    """A converged solve's NLP vectors as a warm start: a point's, for its children in the start tree, or
+    the nominal's (:meth:`NominalData.start`)."""
+
+    point: str
+    w: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    parameters: np.ndarray
+    J: float
+    status: str
+
+
 @attrs.frozen
 class NominalData:
     """The nominal solve as plain data: NLP vectors for warm starts plus its summary."""
@@ -92,6 +110,11 @@ class NominalData:
         arrays = {"w": self.w, "lam_x": self.lam_x, "lam_g": self.lam_g, "parameters": self.parameters, "meta": meta}
         atomic_write(path, lambda tmp: np.savez(tmp, **arrays), suffix=".npz")
 
+    def start(self) -> PointStart:
+        """The nominal as a warm start (point ``nominal``)."""
+        return PointStart("nominal", self.w, self.lam_x, self.lam_g, self.parameters, float(self.summary["J"]),
+                          self.summary["status"])  # fmt: skip
+
     @classmethod
     def load(cls, path: Path) -> NominalData | None:
         try:
@@ -100,23 +123,6 @@ class NominalData:
                 return cls(meta["key"], data["w"], data["lam_x"], data["lam_g"], data["parameters"], meta["summary"])
         except (OSError, KeyError, ValueError):
             return None
-
-
-#: the key of a point's row under which its task returns its :class:`PointStart` (taken off before the row is stored)
-ROW_START = "_start"
-
-
-@attrs.frozen
-class PointStart:
-    """A converged point's NLP vectors: the warm start of its children in the start tree."""
-
-    point: str
-    w: np.ndarray
-    lam_x: np.ndarray
-    lam_g: np.ndarray
-    parameters: np.ndarray
-    J: float
-    status: str
 
 
 class _Entry:
@@ -141,33 +147,32 @@ class _Entry:
 
     def warm_from(self, data: NominalData) -> Any:
         if self.warm is None:
-            self.warm = self.solution(data.w, data.lam_x, data.lam_g, data.parameters, float(data.summary["J"]),
-                                      data.summary["status"])  # fmt: skip
+            self.warm = self.solution(data.start())
         return self.warm
 
-    def solution(self, w: Any, lam_x: Any, lam_g: Any, parameters: Any, J: float, status: str) -> Any:
-        """An :class:`~racesim.ocp.solution.OCPSolution` on the built mesh from NLP vectors (a warm start)."""
+    def solution(self, start: PointStart) -> Any:
+        """An :class:`~racesim.ocp.solution.OCPSolution` on the built mesh from ``start``'s NLP vectors."""
         from racesim.ocp.solution import OCPSolution
 
         nlp = self.backend.transcribe(self.backend.mesh)
-        X, U, Z = nlp.unpack(w)
+        X, U, Z = nlp.unpack(start.w)
         return OCPSolution(
             problem=self.backend.problem,
             mesh=self.backend.mesh,
             x=X,
             u=U,
             z=Z,
-            J=J,
-            status=status,
+            J=start.J,
+            status=start.status,
             converged=True,
             iterations=0,
             build_time=0.0,
             solve_time=0.0,
             max_violation=0.0,
-            parameters=parameters,
-            w=w,
-            lam_x=lam_x,
-            lam_g=lam_g,
+            parameters=start.parameters,
+            w=start.w,
+            lam_x=start.lam_x,
+            lam_g=start.lam_g,
             backend=self.backend.key,
         )
 
@@ -269,7 +274,7 @@ def solve_point(
         p = layout.values
         start = parent.get(ROW_START) if parent is not None else None
         if start is not None:
-            warm = entry.solution(start.w, start.lam_x, start.lam_g, start.parameters, start.J, start.status)
+            warm = entry.solution(start)
             row["warm_start"] = start.point
         else:
             warm = entry.warm_from(nominal)

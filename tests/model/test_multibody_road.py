@@ -71,13 +71,14 @@ def test_a_wheel_centre_projects_onto_the_road_as_a_root_finder_puts_it(which: s
 
 
 def test_the_projection_rate_is_the_rate_of_the_projected_s() -> None:
-    """``projection_rate``: for a point moving across and along the curved Darlington's Turn 1, ``ds/dt``
-    agrees with the central difference of the projected ``s`` over 1 ms to 1e-5 relative."""
+    """``under_many(..., velocities)``'s ``s_rate``: for a point moving across and along the curved
+    Darlington's Turn 1, ``ds/dt`` agrees with the central difference of the projected ``s`` over 1 ms to
+    1e-5 relative."""
     surface = _darlington()
     road = SurfaceRoad(surface)
     p_sym, v_sym, s_sym = ca.MX.sym("p", 3), ca.MX.sym("v", 3), ca.MX.sym("s")
     s_of = ca.Function("s_of", [p_sym, s_sym], [road.under(p_sym, s_sym)["s"]])
-    rate = ca.Function("rate", [p_sym, v_sym, s_sym], [road.projection_rate(p_sym, v_sym, s_sym)])
+    rate = ca.Function("rate", [p_sym, v_sym, s_sym], [road.under_many([p_sym], s_sym, [v_sym])[0]["s_rate"]])
     for s0, n0 in ((300.0, 5.0), (420.0, -6.0), (1400.0, 3.0)):
         R = surface.frame(np.array([s0]))[0]
         p = surface.position(s0, n0)[0] - 0.5 * R[:, 2]
