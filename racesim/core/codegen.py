@@ -3,7 +3,10 @@
 One cache for the package, ``$RACESIM_CACHE_DIR/<kind>`` (default ``~/.cache/racesim/<kind>``):
 ``ocp`` holds the lap problem's interval functions, ``jit`` the simulator's step. The key is the
 SHA-256 of the generated C source plus the compiler command, so a changed model, degree or flag
-gives a new library and an unchanged one is loaded in milliseconds. Libraries are compiled to a
+gives a new library and an unchanged one is loaded in milliseconds. Generating that source takes
+about a second for the lap problem's interval derivatives, so :func:`compile_keyed` finds a library
+from a key its caller derives from what decides the functions (the lap problem: the serialised
+interval function), and generates code only to build one. Libraries are compiled to a
 temporary name and renamed (``atomic.atomic_write``), so concurrent builders never load half a library;
 the SHA-256 of each library's content is recorded beside it (``.so.sha256``) and checked before it is
 loaded, so a library truncated or overwritten since (a full disk, a copy gone wrong) is built again
@@ -17,9 +20,12 @@ import os
 import shutil
 import signal
 import subprocess
+import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from racesim.core.errors import SolveError
 from racesim.io.atomic import atomic_write, atomic_write_text
@@ -54,21 +60,77 @@ def compile_functions(
 
     ``compiler`` defaults to ``$CC``, else ``gcc``, else ``cc``.
     """
+    cc = _compiler(compiler)
+    source = _source(functions, prefix)
+    key = hashlib.sha256((source + "\n" + cc + " " + " ".join(flags) + LINK).encode()).hexdigest()[:20]
+    lib = cache_dir(kind) / f"{prefix}_{key}.so"
+    _build_library(lib, source, cc, flags)
+    return [ca.external(f.name(), str(lib)) for f in functions]
+
+
+def compile_keyed(
+    key: str,
+    names: list[str],
+    build: Callable[[], tuple[list[ca.Function], dict[str, np.ndarray]]],
+    *,
+    kind: str,
+    prefix: str,
+    flags: tuple[str, ...],
+    compiler: str | None = None,
+) -> tuple[list[ca.Function], dict[str, np.ndarray]]:
+    """Functions ``names`` and arrays cached under ``key``, a text the caller derives from all that decides them.
+
+    A cached library is found from the key alone: ``build()`` (the functions to compile and the arrays
+    to keep beside them, e.g. sparsity patterns) runs, and C code is generated, only when the library
+    or its arrays are missing or damaged. The caller answers for the key: two calls with equal keys
+    must build the same functions. :class:`SolveError` if the library cannot be built.
+    """
+    cc = _compiler(compiler)
+    text = f"{key}\ncasadi {ca.__version__}\n{cc} {' '.join(flags)}{LINK}"
+    lib = cache_dir(kind) / f"{prefix}_k{hashlib.sha256(text.encode()).hexdigest()[:20]}.so"
+    arrays_file = lib.with_name(lib.name[: -len(".so")] + ".npz")
+    if lib.exists() and _intact(lib):
+        try:
+            with np.load(arrays_file, allow_pickle=False) as data:
+                arrays = {k: data[k] for k in data.files}
+            return [ca.external(n, str(lib)) for n in names], arrays
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+            pass  # missing or damaged: built again below
+    functions, arrays = build()
+    if [f.name() for f in functions] != list(names):
+        raise ValueError(f"compile_keyed: build() made {[f.name() for f in functions]}, not {list(names)}")
+    _build_library(lib, _source(functions, prefix), cc, flags)  # an intact library is kept: the same key
+    try:
+        atomic_write(arrays_file, lambda tmp: np.savez(tmp, **arrays), suffix=".npz")
+    except OSError as exc:
+        raise SolveError(
+            f"cannot write the compiled-code cache {lib.parent} (set by $RACESIM_CACHE_DIR): {exc}"
+        ) from None
+    return [ca.external(n, str(lib)) for n in names], arrays
+
+
+def _compiler(compiler: str | None) -> str:
     cc = compiler or c_compiler()
     if shutil.which(cc) is None:
         raise SolveError(f"C compiler '{cc}' not found")
+    return cc
+
+
+def _source(functions: list[ca.Function], prefix: str) -> str:
     cg = ca.CodeGenerator(f"{prefix}.c", {"with_header": False})
     for f in functions:
         cg.add(f)
-    source = cg.dump()
-    key = hashlib.sha256((source + "\n" + cc + " " + " ".join(flags) + LINK).encode()).hexdigest()[:20]
-    folder = cache_dir(kind)
-    lib = folder / f"{prefix}_{key}.so"
+    return cg.dump()
+
+
+def _build_library(lib: Path, source: str, cc: str, flags: tuple[str, ...]) -> None:
+    """Compile ``source`` into ``lib`` unless an intact library is there already."""
+    folder = lib.parent
     if lib.exists() and not _intact(lib):  # truncated or overwritten: loading it could crash the process (SIGBUS)
         lib.unlink(missing_ok=True)
     if not lib.exists():
         try:
-            src = atomic_write_text(folder / f"{prefix}_{key}.c", source)
+            src = atomic_write_text(lib.with_suffix(".c"), source)
         except OSError as exc:
             raise SolveError(
                 f"cannot write the compiled-code cache {folder} (set by $RACESIM_CACHE_DIR): {exc}"
@@ -86,7 +148,6 @@ def compile_functions(
 
         atomic_write(lib, compile_to, suffix=".so")
         atomic_write_text(_digest_file(lib), _digest(lib) + "\n")
-    return [ca.external(f.name(), str(lib)) for f in functions]
 
 
 def run_compiler(command: list[str]) -> tuple[int, str]:

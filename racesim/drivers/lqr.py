@@ -75,14 +75,15 @@ def _expm_fn(size: int, squarings: int = 10, order: int = 8) -> ca.Function:
     return ca.Function("expm", [M], [E])
 
 
-def _riccati_fn(nx: int, nu: int) -> ca.Function:
-    """One backward Riccati step ``(P, A_d, B_d, Q, R) -> (K, P_prev)``."""
-    P, Ad, Bd = ca.SX.sym("P", nx, nx), ca.SX.sym("A", nx, nx), ca.SX.sym("B", nx, nu)
-    Q, R = ca.SX.sym("Q", nx, nx), ca.SX.sym("R", nu, nu)
-    bp = ca.mtimes(Bd.T, P)
-    K = ca.solve(R + ca.mtimes(bp, Bd), ca.mtimes(bp, Ad))
-    Pn = Q + ca.mtimes([Ad.T, P, Ad - ca.mtimes(Bd, K)])
-    return ca.Function("riccati", [P, Ad, Bd, Q, R], [K, 0.5 * (Pn + Pn.T)])
+def _riccati_step(
+    P: np.ndarray, Ad: np.ndarray, Bd: np.ndarray, Q: np.ndarray, R: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """One backward Riccati step ``(P, A_d, B_d, Q, R) -> (K, P_prev)`` (numpy: about 20 us at 11 x 5,
+    where a CasADi Function call took 1.3 ms)."""
+    bp = Bd.T @ P
+    K = np.linalg.solve(R + bp @ Bd, bp @ Ad)
+    Pn = Q + Ad.T @ P @ (Ad - Bd @ K)
+    return K, 0.5 * (Pn + Pn.T)
 
 
 def periodic_gains(
@@ -95,11 +96,9 @@ def periodic_gains(
     M *= ds[:, None, None]
     E = np.asarray(_expm_fn(nx + nu).map(n)(np.hstack(list(M)))).reshape(nx + nu, n, nx + nu).transpose(1, 0, 2)
     Ad, Bd = E[:, :nx, :nx], E[:, :nx, nx:]
-    step = _riccati_fn(nx, nu)
-    P = ca.DM(Q * ds.mean())
+    P = Q * ds.mean()
     K = np.zeros((n, nu, nx))
     for _ in range(laps):
         for k in range(n - 1, -1, -1):
-            Kk, P = step(P, Ad[k], Bd[k], Q * ds[k], R * ds[k])
-            K[k] = np.asarray(Kk)
+            K[k], P = _riccati_step(P, Ad[k], Bd[k], Q * ds[k], R * ds[k])
     return K

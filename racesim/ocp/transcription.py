@@ -42,16 +42,31 @@ Symbols
 
 from __future__ import annotations
 
+import inspect
 import time
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from racesim.core.codegen import compile_functions
+from racesim.core.codegen import compile_keyed
 from racesim.ocp import lgr
 from racesim.ocp.mesh import Mesh
 from racesim.ocp.problem import LapProblem
+
+
+def _derivatives_code() -> str:
+    """The source of :meth:`LGRTranscription.interval_derivatives`, part of its cache key (a changed
+    derivative gives a new library); without the source (a frozen install), the package version."""
+    try:
+        return inspect.getsource(LGRTranscription.interval_derivatives)
+    except (OSError, TypeError):
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            return f"racesim {version('racesim')}"
+        except PackageNotFoundError:
+            return "racesim unknown version"
 
 
 def _bound(lo: np.ndarray, hi: np.ndarray, nom: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -157,37 +172,49 @@ class LGRTranscription:
         f = self.interval_function(N)
         nv = nx * (N + 1) + (nu + nz) * N
         Sym = ca.SX if f.is_a("SXFunction") else ca.MX
-        v = Sym.sym("v", nv)
-        h = Sym.sym("h")
-        q = Sym.sym("q", nq * N)
-        p = Sym.sym("p", np_)
-        a, b, c_ = nx * N, nx * (N + 1), nx * (N + 1) + nu * N
-        res, g, J = f(ca.reshape(v[:a], nx, N), v[a:b], ca.reshape(v[b:c_], nu, N), ca.reshape(v[c_:], nz, N), h,
-                      ca.reshape(q, nq, N), p)  # fmt: skip
-        c = ca.vertcat(ca.vec(res), ca.vec(g))
-        Jc = ca.jacobian(c, v)
-        sigma = Sym.sym("sigma")
-        lam = Sym.sym("lam", c.numel())
-        Hl = ca.triu(ca.hessian(sigma * J + ca.dot(lam, c), v)[0])
+        names = [f"lgr_fg_N{N}", f"lgr_jac_N{N}", f"lgr_grad_N{N}", f"lgr_hess_N{N}"]
 
-        def nzs(M: Any) -> Any:
-            return ca.sparsity_cast(M, ca.Sparsity.dense(M.nnz())) if M.nnz() else Sym(0, 1)
+        def build() -> tuple[list[ca.Function], dict[str, np.ndarray]]:
+            v = Sym.sym("v", nv)
+            h = Sym.sym("h")
+            q = Sym.sym("q", nq * N)
+            p = Sym.sym("p", np_)
+            a, b, c_ = nx * N, nx * (N + 1), nx * (N + 1) + nu * N
+            res, g, J = f(ca.reshape(v[:a], nx, N), v[a:b], ca.reshape(v[b:c_], nu, N), ca.reshape(v[c_:], nz, N), h,
+                          ca.reshape(q, nq, N), p)  # fmt: skip
+            c = ca.vertcat(ca.vec(res), ca.vec(g))
+            Jc = ca.jacobian(c, v)
+            sigma = Sym.sym("sigma")
+            lam = Sym.sym("lam", c.numel())
+            Hl = ca.triu(ca.hessian(sigma * J + ca.dot(lam, c), v)[0])
 
-        funcs = [
-            ca.Function(f"lgr_fg_N{N}", [v, h, q, p], [c, J]),
-            ca.Function(f"lgr_jac_N{N}", [v, h, q, p], [nzs(Jc)]),
-            ca.Function(f"lgr_grad_N{N}", [v, h, q, p], [ca.gradient(J, v)]),
-            ca.Function(f"lgr_hess_N{N}", [v, h, q, p, sigma, lam], [nzs(Hl)]),
-        ]
-        # compiled, f and g have no AD: derivative_options then keeps CasADi from differentiating them
+            def nzs(M: Any) -> Any:
+                return ca.sparsity_cast(M, ca.Sparsity.dense(M.nnz())) if M.nnz() else Sym(0, 1)
+
+            funcs = [
+                ca.Function(names[0], [v, h, q, p], [c, J]),
+                ca.Function(names[1], [v, h, q, p], [nzs(Jc)]),
+                ca.Function(names[2], [v, h, q, p], [ca.gradient(J, v)]),
+                ca.Function(names[3], [v, h, q, p, sigma, lam], [nzs(Hl)]),
+            ]
+            triplets = [*Jc.sparsity().get_triplet(), *Hl.sparsity().get_triplet()]
+            arrays = dict(zip(("jac_rows", "jac_cols", "hess_rows", "hess_cols"), triplets))
+            return funcs, {k: np.asarray(t, dtype=np.int64) for k, t in arrays.items()}
+
         if self.compiled and Sym is ca.SX:  # -O1: these are large; -O2/-O3 compile far longer for little gain
-            funcs = compile_functions(funcs, kind="ocp", prefix="lgr", flags=("-O1",))
+            # compiled, f and g have no AD: derivative_options then keeps CasADi from differentiating them.
+            # The cached library is found from the interval function and this method's code alone (no
+            # derivative is formed and no C code generated to find it, 1.4 s at degree 3 on the full model)
+            key = f"{f.serialize()}\nN={N}\n{_derivatives_code()}"
+            funcs, arrays = compile_keyed(key, names, build, kind="ocp", prefix="lgr", flags=("-O1",))
+        else:
+            funcs, arrays = build()
         out = {
             "nv": nv,
-            "nc": int(c.numel()),
+            "nc": int(f.numel_out(0) + f.numel_out(1)),
             **dict(zip(("fg", "jac", "grad", "hess"), funcs)),
-            "jac_triplet": [np.asarray(t, dtype=np.int64) for t in Jc.sparsity().get_triplet()],
-            "hess_triplet": [np.asarray(t, dtype=np.int64) for t in Hl.sparsity().get_triplet()],
+            "jac_triplet": [arrays["jac_rows"], arrays["jac_cols"]],
+            "hess_triplet": [arrays["hess_rows"], arrays["hess_cols"]],
         }
         self._derivatives[N] = out
         return out

@@ -11,7 +11,7 @@ import warnings
 
 import casadi as ca
 
-from racesim.core.codegen import compile_functions
+from racesim.core.codegen import compile_functions, compile_keyed
 from racesim.core.errors import SolveError
 
 
@@ -23,7 +23,11 @@ def compiled(fn: ca.Function, *, flags: tuple[str, ...] | None = None) -> ca.Fun
     if flags is None:
         flags = tuple(os.environ.get("RACESIM_JIT_FLAGS", "-O3 -march=native -ffast-math").split())
     try:
-        return compile_functions([fn], kind="jit", prefix=fn.name(), flags=flags)[0]
+        try:  # found by the serialised Function (0.2 s for a Darlington step) without generating C code (0.7 s)
+            key = fn.serialize()
+        except RuntimeError:  # a node CasADi cannot serialise: the key is the generated code
+            return compile_functions([fn], kind="jit", prefix=fn.name(), flags=flags)[0]
+        return compile_keyed(key, [fn.name()], lambda: ([fn], {}), kind="jit", prefix=fn.name(), flags=flags)[0][0]
     except (SolveError, OSError, RuntimeError) as exc:
         warnings.warn(f"compiling {fn.name()} failed ({exc}): running the CasADi VM", stacklevel=2)
         return fn

@@ -20,7 +20,13 @@ class SimulationOptions:
 
     step: float = quantity("s", "fixed time step (rk4) or driver sample time (idas)", default=0.005, lower=1e-5)
     method: str = choice("integrator: fixed-step RK4 (compiled) or CasADi's IDAS", METHODS, default="rk4")
-    newton_iterations: float = quantity("-", "Newton iterations on the loads per stage", default=2, lower=1, upper=20)
+    newton_iterations: float = quantity(
+        "-",
+        "Newton iterations on the loads at RK4 stages 2-4 (stage 1, started from the last step's loads, takes one fewer)",
+        default=2,
+        lower=1,
+        upper=20,
+    )
     laps: float = quantity("-", "laps to run", default=1, lower=0, upper=1000)
     max_time: float = quantity("s", "stop after this much simulated time", default=600.0, lower=0.0)
     chunk_time: float = quantity("s", "simulated time per compiled call (compiled drivers)", default=0.5, lower=1e-3)

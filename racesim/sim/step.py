@@ -14,6 +14,14 @@ One step of ``h`` seconds:
    (:mod:`racesim.model.actuator`) into the controls ``delta_acc``, ``kappa_rate_*``, held over the step;
 3. advance: RK4 (the remaining three stages, loads solved at each) or IDAS over ``h``.
 
+Each RK4 stage's Newton iterations start from the loads of the stage before. Stage 1 starts from
+the last step's stage-4 loads, solved at a state O(h^2) from its own, and takes one iteration fewer
+than ``newton_iterations`` (at least one); stages 2 to 4 take ``newton_iterations``. On the
+Darlington laps of ``bench/bench_sim.py`` at the default two the largest residual of stage 1 is
+5e-6 even at a 20 ms step (the failure limit is 1e-4) and the laps are the same to 1e-10 s. Stage 3
+starts as close (from stage 2, a state O(h^2) away) but one iteration there leaves 2.5e-4 at 20 ms
+on the replayed optimal lap, and one at stage 2 or 4 (starts h/2 away) 2e-4 and 1.3e-3 at 5 ms.
+
 A driver with ``symbolic = True`` is compiled into the step and ``chunk_time / h`` steps run in one
 ``mapaccum`` call; otherwise the driver is called from Python every step.
 """
@@ -89,7 +97,10 @@ class CompiledStep:
         self.actuator = actuator
         self.options = options
         self.newton_iterations = int(options.newton_iterations)
+        #: the Newton solve of stages 2 to 4
         self.stage = StageSolver(model, self.newton_iterations)
+        #: the Newton solve of stage 1, started from the last step's stage-4 loads (one iteration fewer)
+        self.near_stage = StageSolver(model, max(1, self.newton_iterations - 1))
         self.state_names = list(model.sim_states.names)
         self.nx = len(self.state_names)
         self.columns = [
@@ -187,7 +198,7 @@ class CompiledStep:
         model = self.model
         q, qs = track_data(self.surface, x[0])
         u0 = ca.DM.zeros(len(model.controls))
-        k1free, w1, r1 = self.stage.fn(x, u0, q, qs, wg)
+        k1free, w1, r1 = self.near_stage.fn(x, u0, q, qs, wg)
         out = model.outputs_fn(self.stage.ocp_x(x), w1[3:], u0, q, qs, model.parameters)
         return q, qs, k1free, w1, r1, out
 

@@ -3,14 +3,19 @@
 A channel sampled on a grid ``s_0 = 0 < s_1 < ... < s_{N-1} < L`` is interpolated by a periodic
 B-spline of degree 5 (C4 everywhere, including across the start line ``s = 0 = L``), so its first
 and second derivatives are C3 and C2. Several channels share one knot vector and are evaluated
-together. Symbolic evaluation uses ``casadi.Function.bspline`` (an MX node with exact derivatives
-and C code generation); ``s`` is wrapped into ``[0, L)`` first, so any ``s`` is accepted.
+together. Symbolic evaluation (CasADi MX, exact derivatives, C code generation) looks up the
+polynomial piece that holds ``s`` (``casadi.low`` on the breakpoints, one binary search) and
+evaluates its Taylor coefficients by Horner's rule: the same spline to round-off, and four times
+faster in compiled code than a ``casadi.Function.bspline`` node, which searches the knots and runs
+de Boor's recursion for every derivative order. ``s`` is wrapped into ``[0, L)`` first, so any
+``s`` is accepted.
 
 Symbols: ``s`` distance along the centre line (m), ``L`` lap length (m).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import casadi as ca
@@ -42,21 +47,53 @@ class PeriodicSpline:
         self._spl: list[BSpline] = [make_interp_spline(grid, data, k=degree, bc_type="periodic")]
         for _ in range(2):
             self._spl.append(self._spl[-1].derivative())
+        self._pieces: list[tuple[ca.DM, ca.DM, ca.DM] | None] = [None, None, None]
         self._ca: list[ca.Function | None] = [None, None, None]
 
     def __call__(self, s: Any, order: int = 0) -> np.ndarray:
         """Numeric values (``len(s)`` x ``m``) of the channels or of their ``order``-th s-derivative."""
         return self._spl[order](wrap(s, self.length))
 
+    def pieces(self, order: int = 0) -> tuple[ca.DM, ca.DM, ca.DM]:
+        """The ``order``-th derivative as polynomial pieces: ``(edges, starts, table)``.
+
+        ``edges`` are the breakpoints ``0 = b_0 < ... < b_P = L`` (P + 1), ``starts`` the first P of them;
+        column ``i`` of ``table`` (``m (d + 1)`` x P, d = degree - order) holds the coefficients of
+        ``(s - b_i)^j`` for ``j = 0..d``, power-major, so that on ``[b_i, b_{i+1}]`` the channel ``c`` is
+        ``sum_j table[j m + c, i] (s - b_i)^j``.
+        """
+        if self._pieces[order] is None:
+            base = self._spl[0]
+            starts = np.unique(np.r_[0.0, base.t[(base.t > 0.0) & (base.t < self.length)]])
+            degree = base.k
+            taylor = [base.derivative(j)(starts) / math.factorial(j) if j else base(starts) for j in range(degree + 1)]
+            # d^order/ds^order of c_j (s - b)^j is c_j j! / (j - order)! (s - b)^(j - order)
+            coeffs = np.stack(
+                [taylor[j] * (math.factorial(j) / math.factorial(j - order)) for j in range(order, degree + 1)]
+            )  # (d + 1, P, m)
+            table = coeffs.transpose(0, 2, 1).reshape(-1, len(starts))
+            self._pieces[order] = (ca.DM(np.append(starts, self.length)), ca.DM(starts), ca.DM(table))
+        return self._pieces[order]
+
     def casadi(self, order: int = 0) -> ca.Function:
         """MX Function ``s_wrapped -> (m x 1)`` of the ``order``-th derivative."""
         if self._ca[order] is None:
-            spl = self._spl[order]
-            coeffs = np.asarray(spl.c)[: len(spl.t) - spl.k - 1]
-            self._ca[order] = ca.Function.bspline(
-                f"periodic_spline_d{order}", [list(map(float, spl.t))], list(coeffs.ravel()), [spl.k], self.m, {}
-            )
+            s = ca.MX.sym("s")
+            self._ca[order] = ca.Function(f"periodic_spline_d{order}", [s], [self._horner(s, order)])
         return self._ca[order]
+
+    def _horner(self, sw: Any, order: int) -> Any:
+        """The ``order``-th derivative at wrapped MX ``sw`` from the piece that holds it."""
+        edges, starts, table = self.pieces(order)
+        i = ca.low(edges, sw)  # clipped to 0..P-1 (a NaN gives 0: no read out of range)
+        ds = sw - ca.MX(starts)[i]
+        column = ca.MX(table)[:, i]
+        m = self.m
+        top = (table.size1() // m) - 1
+        value = column[top * m : (top + 1) * m]
+        for j in range(top - 1, -1, -1):
+            value = value * ds + column[j * m : (j + 1) * m]
+        return value
 
     def symbolic(self, s: Any, order: int = 0) -> Any:
         """The ``order``-th derivative at symbolic (MX) ``s``, an ``m`` x 1 column."""
@@ -64,4 +101,4 @@ class PeriodicSpline:
             raise TypeError(
                 "track splines are CasADi MX nodes: pass s as MX (an SX Function can still be called inside an MX graph)"
             )
-        return self.casadi(order)(wrap(s, self.length))
+        return self._horner(wrap(s, self.length), order)

@@ -207,6 +207,12 @@ def test_compiled_interval_functions_cached_by_content(tmp_path: Path, monkeypat
     assert len(list((tmp_path / "ocp").glob("*.so"))) == 1  # bounds are not in the code: same library
     CasadiLGR(pb, transcription=Radau(5, 12), jit=True).build()
     assert len(list((tmp_path / "ocp").glob("*.so"))) == 2  # another degree: new code, new library
+    # the library is found from the interval function, not from generated code: a change inside it (here
+    # the state's scaling, a constant of the code) must still give a new library, and the same solution
+    scaled = lq_problem(L, A, R, dae=True, x_nominal=2.0)
+    other = CasadiLGR(scaled, transcription=Radau(4, 12), jit=True).solve()
+    assert len(list((tmp_path / "ocp").glob("*.so"))) == 3
+    assert other.J == pytest.approx(CasadiLGR(scaled, transcription=Radau(4, 12)).solve().J, rel=1e-12)
 
 
 def test_cold_start_through_a_coarse_mesh() -> None:

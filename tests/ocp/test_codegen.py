@@ -8,9 +8,10 @@ import subprocess
 import sys
 
 import casadi as ca
+import numpy as np
 import pytest
 
-from racesim.core.codegen import compile_functions
+from racesim.core.codegen import compile_functions, compile_keyed
 from racesim.core.errors import SolveError
 from racesim.sim.compile import compiled
 
@@ -82,3 +83,41 @@ def test_loading_a_fast_math_library_keeps_subnormal_numbers(tmp_path):
                           env={**os.environ, "RACESIM_CACHE_DIR": str(tmp_path)})  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "True"  # the smallest subnormal survives a multiplication
+
+
+def _keyed_build(calls: list[int], scale: float = 1.0):
+    def build():
+        calls.append(1)
+        x = ca.SX.sym("x")
+        return [ca.Function("racesim_test_keyed", [x], [scale * x * x])], {"rows": np.arange(4, dtype=np.int64)}
+
+    return build
+
+
+def test_a_keyed_library_is_found_without_building(tmp_path, monkeypatch):
+    """compile_keyed builds (forms the functions, generates C code) only when the key has no library."""
+    monkeypatch.setenv("RACESIM_CACHE_DIR", str(tmp_path))
+    calls: list[int] = []
+    args = dict(kind="ocp", prefix="kt", flags=("-O1",))
+    (fn,), arrays = compile_keyed("model A", ["racesim_test_keyed"], _keyed_build(calls), **args)
+    assert calls == [1] and float(fn(3.0)) == 9.0
+    np.testing.assert_array_equal(arrays["rows"], np.arange(4))
+    (fn,), arrays = compile_keyed("model A", ["racesim_test_keyed"], _keyed_build(calls, 2.0), **args)
+    assert calls == [1] and float(fn(3.0)) == 9.0  # loaded: the caller vouches that the key decides the code
+    np.testing.assert_array_equal(arrays["rows"], np.arange(4))
+    (fn,), _ = compile_keyed("model B", ["racesim_test_keyed"], _keyed_build(calls, 2.0), **args)
+    assert calls == [1, 1] and float(fn(3.0)) == 18.0 and len(list((tmp_path / "ocp").glob("kt_*.so"))) == 2
+
+
+def test_a_damaged_keyed_array_file_is_built_again(tmp_path, monkeypatch):
+    monkeypatch.setenv("RACESIM_CACHE_DIR", str(tmp_path))
+    calls: list[int] = []
+    args = dict(kind="ocp", prefix="kt", flags=("-O1",))
+    compile_keyed("model A", ["racesim_test_keyed"], _keyed_build(calls), **args)
+    (arrays_file,) = (tmp_path / "ocp").glob("kt_*.npz")
+    arrays_file.write_bytes(b"not a zip file")
+    (fn,), arrays = compile_keyed("model A", ["racesim_test_keyed"], _keyed_build(calls), **args)
+    assert calls == [1, 1] and float(fn(2.0)) == 4.0
+    np.testing.assert_array_equal(arrays["rows"], np.arange(4))
+    with pytest.raises(ValueError, match="not"):
+        compile_keyed("model C", ["another_name"], _keyed_build(calls), **args)
