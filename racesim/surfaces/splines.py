@@ -5,10 +5,12 @@ B-spline of degree 5 (C4 everywhere, including across the start line ``s = 0 = L
 and second derivatives are C3 and C2. Several channels share one knot vector and are evaluated
 together. Symbolic evaluation (CasADi MX, exact derivatives, C code generation) looks up the
 polynomial piece that holds ``s`` (``casadi.low`` on the breakpoints, one binary search) and
-evaluates its Taylor coefficients by Horner's rule: the same spline to round-off, and four times
-faster in compiled code than a ``casadi.Function.bspline`` node, which searches the knots and runs
-de Boor's recursion for every derivative order. ``s`` is wrapped into ``[0, L)`` first, so any
-``s`` is accepted.
+evaluates its Taylor coefficients by Horner's rule: the same spline to round-off. A track's ``q(s)``
+and ``dq/ds`` (orders 0-2 of the centre spline, :func:`racesim.model.stepper.track_function`) take 1.0 us
+compiled at random ``s`` on the Darlington and Suzuka against 2.2-3.1 us for ``casadi.Function.bspline``
+nodes, which search the knots and run de Boor's recursion for every order; on CasADi's virtual
+machine, which copies the coefficient table at every evaluation, 37-42 us against 16-25 us.
+``s`` is wrapped into ``[0, L)`` first, so any ``s`` is accepted.
 
 Symbols: ``s`` distance along the centre line (m), ``L`` lap length (m).
 """
@@ -48,6 +50,8 @@ class PeriodicSpline:
         for _ in range(2):
             self._spl.append(self._spl[-1].derivative())
         self._pieces: list[tuple[ca.DM, ca.DM, ca.DM] | None] = [None, None, None]
+        #: breakpoints and the value's piece table as MX constants, shared by every symbolic evaluation
+        self._mx: tuple[ca.DM, ca.MX, ca.MX] | None = None
         self._ca: list[ca.Function | None] = [None, None, None]
 
     def __call__(self, s: Any, order: int = 0) -> np.ndarray:
@@ -83,16 +87,28 @@ class PeriodicSpline:
         return self._ca[order]
 
     def _horner(self, sw: Any, order: int) -> Any:
-        """The ``order``-th derivative at wrapped MX ``sw`` from the piece that holds it."""
-        edges, starts, table = self.pieces(order)
+        """The ``order``-th derivative at wrapped MX ``sw`` from the piece that holds it.
+
+        Every order reads the value's own coefficients (the ``order``-th derivative of ``sum_j c_j d^j`` has
+        the coefficients ``c_j j! / (j - order)!``) from one shared MX constant: CasADi's virtual machine
+        copies a constant whole at every evaluation, so one table for the three orders keeps it about as
+        fast there as ``Function.bspline`` (three tables took 3x as long)."""
+        if self._mx is None:
+            edges, starts, table = self.pieces(0)
+            self._mx = (edges, ca.MX(starts), ca.MX(table))
+        edges, starts, table = self._mx
         i = ca.low(edges, sw)  # clipped to 0..P-1 (a NaN gives 0: no read out of range)
-        ds = sw - ca.MX(starts)[i]
-        column = ca.MX(table)[:, i]
+        ds = sw - starts[i]
+        column = table[:, i]
         m = self.m
-        top = (table.size1() // m) - 1
-        value = column[top * m : (top + 1) * m]
-        for j in range(top - 1, -1, -1):
-            value = value * ds + column[j * m : (j + 1) * m]
+        degree = (table.size1() // m) - 1
+
+        def coefficient(j: int) -> Any:  # of ds^(j - order) in the order-th derivative
+            return column[j * m : (j + 1) * m] * float(math.factorial(j) // math.factorial(j - order))
+
+        value = coefficient(degree)
+        for j in range(degree - 1, order - 1, -1):
+            value = value * ds + coefficient(j)
         return value
 
     def symbolic(self, s: Any, order: int = 0) -> Any:
