@@ -100,7 +100,7 @@ class CompiledStep:
         #: the Newton solve of stages 2 to 4
         self.stage = StageSolver(model, self.newton_iterations)
         #: the Newton solve of stage 1, started from the last step's stage-4 loads (one iteration fewer)
-        self.near_stage = StageSolver(model, max(1, self.newton_iterations - 1))
+        self.near_stage = self.stage if self.newton_iterations == 1 else StageSolver(model, self.newton_iterations - 1)
         self.state_names = list(model.sim_states.names)
         self.nx = len(self.state_names)
         self.columns = [

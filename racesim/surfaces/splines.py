@@ -49,7 +49,7 @@ class PeriodicSpline:
         self._spl: list[BSpline] = [make_interp_spline(grid, data, k=degree, bc_type="periodic")]
         for _ in range(2):
             self._spl.append(self._spl[-1].derivative())
-        self._pieces: list[tuple[ca.DM, ca.DM, ca.DM] | None] = [None, None, None]
+        self._pieces: tuple[ca.DM, ca.DM, ca.DM] | None = None
         #: breakpoints and the value's piece table as MX constants, shared by every symbolic evaluation
         self._mx: tuple[ca.DM, ca.MX, ca.MX] | None = None
         self._ca: list[ca.Function | None] = [None, None, None]
@@ -58,26 +58,22 @@ class PeriodicSpline:
         """Numeric values (``len(s)`` x ``m``) of the channels or of their ``order``-th s-derivative."""
         return self._spl[order](wrap(s, self.length))
 
-    def pieces(self, order: int = 0) -> tuple[ca.DM, ca.DM, ca.DM]:
-        """The ``order``-th derivative as polynomial pieces: ``(edges, starts, table)``.
+    def pieces(self) -> tuple[ca.DM, ca.DM, ca.DM]:
+        """The channels as polynomial pieces: ``(edges, starts, table)``.
 
         ``edges`` are the breakpoints ``0 = b_0 < ... < b_P = L`` (P + 1), ``starts`` the first P of them;
-        column ``i`` of ``table`` (``m (d + 1)`` x P, d = degree - order) holds the coefficients of
-        ``(s - b_i)^j`` for ``j = 0..d``, power-major, so that on ``[b_i, b_{i+1}]`` the channel ``c`` is
+        column ``i`` of ``table`` (``m (k + 1)`` x P, k the degree) holds the Taylor coefficients of
+        ``(s - b_i)^j`` for ``j = 0..k``, power-major, so that on ``[b_i, b_{i+1}]`` the channel ``c`` is
         ``sum_j table[j m + c, i] (s - b_i)^j``.
         """
-        if self._pieces[order] is None:
+        if self._pieces is None:
             base = self._spl[0]
             starts = np.unique(np.r_[0.0, base.t[(base.t > 0.0) & (base.t < self.length)]])
-            degree = base.k
-            taylor = [base.derivative(j)(starts) / math.factorial(j) if j else base(starts) for j in range(degree + 1)]
-            # d^order/ds^order of c_j (s - b)^j is c_j j! / (j - order)! (s - b)^(j - order)
-            coeffs = np.stack(
-                [taylor[j] * (math.factorial(j) / math.factorial(j - order)) for j in range(order, degree + 1)]
-            )  # (d + 1, P, m)
-            table = coeffs.transpose(0, 2, 1).reshape(-1, len(starts))
-            self._pieces[order] = (ca.DM(np.append(starts, self.length)), ca.DM(starts), ca.DM(table))
-        return self._pieces[order]
+            orders = range(base.k + 1)
+            taylor = np.stack([base.derivative(j)(starts) / math.factorial(j) if j else base(starts) for j in orders])
+            table = taylor.transpose(0, 2, 1).reshape(-1, len(starts))
+            self._pieces = (ca.DM(np.append(starts, self.length)), ca.DM(starts), ca.DM(table))
+        return self._pieces
 
     def casadi(self, order: int = 0) -> ca.Function:
         """MX Function ``s_wrapped -> (m x 1)`` of the ``order``-th derivative."""
@@ -94,7 +90,7 @@ class PeriodicSpline:
         copies a constant whole at every evaluation, so one table for the three orders keeps it about as
         fast there as ``Function.bspline`` (three tables took 3x as long)."""
         if self._mx is None:
-            edges, starts, table = self.pieces(0)
+            edges, starts, table = self.pieces()
             self._mx = (edges, ca.MX(starts), ca.MX(table))
         edges, starts, table = self._mx
         i = ca.low(edges, sw)  # clipped to 0..P-1 (a NaN gives 0: no read out of range)
