@@ -1,6 +1,6 @@
 """Real-time factor of one Darlington lap of the paper model, per driver and integrator.
 
-Run: ``.venv/bin/python bench/bench_sim.py [--steps 2 5 10 20] [--idas] [--no-jit] [--newton 2]``.
+Run: ``.venv/bin/python bench/bench_sim.py [--steps 2 5 10 20] [--idas] [--no-jit] [--newton 1]``.
 
 Drivers: ``path_following`` at a constant 45 m/s on the centre line, and ``replay`` of the refined
 optimal curved lap (``tests/sim/data/darlington_curved_refined.csv``, LQR feedback on the same model).
@@ -40,7 +40,7 @@ def main() -> None:
     ap.add_argument("--steps", type=float, nargs="+", default=[5.0, 10.0, 20.0], help="RK4 steps, ms")
     ap.add_argument("--idas", action="store_true", help="also CasADi's IDAS (slow)")
     ap.add_argument("--no-jit", action="store_true")
-    ap.add_argument("--newton", type=int, default=2, help="Newton iterations on the loads per stage (default 2)")
+    ap.add_argument("--newton", type=int, default=1, help="Newton iterations on the loads per RK4 stage (default 1)")
     args = ap.parse_args()
     sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")
     model = sc.model()

@@ -22,8 +22,8 @@ class SimulationOptions:
     method: str = choice("integrator: fixed-step RK4 (compiled) or CasADi's IDAS", METHODS, default="rk4")
     newton_iterations: float = quantity(
         "-",
-        "Newton iterations on the loads at RK4 stages 2-4 (stage 1, started from the last step's loads, takes one fewer)",
-        default=2,
+        "Newton iterations on the loads at each RK4 stage, started from loads extrapolated from the last step's",
+        default=1,
         lower=1,
         upper=20,
     )

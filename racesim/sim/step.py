@@ -14,13 +14,20 @@ One step of ``h`` seconds:
    (:mod:`racesim.model.actuator`) into the controls ``delta_acc``, ``kappa_rate_*``, held over the step;
 3. advance: RK4 (the remaining three stages, loads solved at each) or IDAS over ``h``.
 
-Each RK4 stage's Newton iterations start from the loads of the stage before. Stage 1 starts from
-the last step's stage-4 loads, solved at a state O(h^2) from its own, and takes one iteration fewer
-than ``newton_iterations`` (at least one); stages 2 to 4 take ``newton_iterations``. On the
-Darlington laps of ``bench/bench_sim.py`` at the default two the largest residual of stage 1 is
-5e-6 even at a 20 ms step (the failure limit is 1e-4) and the laps are the same to 1e-10 s. Stage 3
-starts as close (from stage 2, a state O(h^2) away) but one iteration there leaves 2.5e-4 at 20 ms
-on the replayed optimal lap, and one at stage 2 or 4 (starts h/2 away) 2e-4 and 1.3e-3 at 5 ms.
+Each RK4 stage takes ``newton_iterations`` Newton iterations (default one) from a predictor of its
+loads that is O(h^2) from them: stage 1 starts from the last step's stage-4 loads (solved at a state
+O(h^2) from its own); stage 2 (half a step on) from the linear extrapolation ``2 w_1 - w_2'`` of this
+step's stage-1 and the last step's stage-2 loads; stages 3 and 4 from the stage before plus the same
+difference in the last step (``w_3 = w_2 + (w_3' - w_2')``, ``w_4 = w_3 + (w_4' - w_3')``). The last
+step's stage-2 and stage-3 loads ride along in the compiled chunk's carry and, between chunks, in
+:class:`CompiledStep` (a chunk started from other loads starts without them: each difference zero).
+A stage still above :data:`STAGE_RETRY` after its iterations takes them once more, in a conditional
+that runs only then: a kink in the controls breaks the extrapolation (the replayed optimal Darlington
+lap: the onset of braking at 2.0 s and t = 10.8 s, where one iteration left 5.8e-5 and 1.3e-3).
+``bench/bench_sim.py`` at the default 5 ms (2026-12-22, A/B in one hour against two iterations at
+stages 2-4 from the stage before and one at stage 1): path following 221-230x real time against
+159-187x, the replay 192-207x against 174-181x, the laps the same to 5e-11 s, the largest residual
+1.0e-8 against 1.2e-8. At 20 ms the replay retries often: 272x.
 
 A driver with ``symbolic = True`` is compiled into the step and ``chunk_time / h`` steps run in one
 ``mapaccum`` call; otherwise the driver is called from Python every step.
@@ -81,6 +88,10 @@ RECORD_PATH = ("power", "differential", "brake_balance")
 
 #: Loads carried between steps: three accelerations and four vertical loads (N).
 N_CARRIED_LOADS = 7
+#: a stage whose scaled load residual is above this after its iterations takes them once more (far below
+#: the failure limit, racesim.sim.events.RESIDUAL_LIMIT = 1e-4: a run's loads as tight as with two
+#: iterations from the stage before)
+STAGE_RETRY = 1e-8
 
 
 class CompiledStep:
@@ -97,10 +108,8 @@ class CompiledStep:
         self.actuator = actuator
         self.options = options
         self.newton_iterations = int(options.newton_iterations)
-        #: the Newton solve of stages 2 to 4
+        #: the Newton solve of every RK4 stage, each started from its predictor (module docstring)
         self.stage = StageSolver(model, self.newton_iterations)
-        #: the Newton solve of stage 1, started from the last step's stage-4 loads (one iteration fewer)
-        self.near_stage = self.stage if self.newton_iterations == 1 else StageSolver(model, self.newton_iterations - 1)
         self.state_names = list(model.sim_states.names)
         self.nx = len(self.state_names)
         self.columns = [
@@ -129,13 +138,18 @@ class CompiledStep:
         #: the same step without the consistent initialisation: taken when that fails
         self.idas_retry: ca.Function | None = None
         self._fast: tuple[Any, Any, np.ndarray, list[np.ndarray]] | None = None
+        #: the last step's stage-2 and stage-3 loads after a chunk, keyed by the stage-4 loads it returned
+        #: (the last two chunks: a chunk taken again starts from the loads before the one that failed)
+        self._history: dict[bytes, np.ndarray] = {}
         self._build()
 
     def with_newton_iterations(self, iterations: int) -> CompiledStep:
-        """The same step rebuilt with ``iterations`` Newton iterations on the loads."""
-        return CompiledStep(
+        """The same step rebuilt with ``iterations`` Newton iterations on the loads (sharing the load history)."""
+        step = CompiledStep(
             self.model, self.driver, self.actuator, attrs.evolve(self.options, newton_iterations=int(iterations))
         )
+        step._history = self._history
+        return step
 
     # ------------------------------------------------------------------ numeric calls
     def observe(self, x: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -156,22 +170,26 @@ class CompiledStep:
         h = float(self.options.step)
         nl = N_CARRIED_LOADS
         if self.options.method == "rk4":
-            carry0 = np.r_[x, w, t]
+            w = np.asarray(w, dtype=float)
+            history = self._history.get(w.tobytes())
+            carry0 = np.r_[x, w, np.tile(w, 2) if history is None else history, t]
             if self._fast is not None:
                 _, call, arg, (carry_out, rec_out) = self._fast
                 arg[:] = carry0
                 call()
                 carry = carry_out[-len(carry0) :].copy()  # column-major: the last step's carry
                 rows = rec_out.reshape(-1, len(self.columns)).copy()
-                return rows, carry[: self.nx], carry[self.nx : self.nx + nl], float(carry[-1])
-            if self.symbolic:
-                carry, rec = self.step_fn(carry0)
-                carry = carry.full()[:, -1]
             else:
-                carry, rec = self.step_fn(carry0, self.targets(t, x, w))
-                carry = carry.full().ravel()
-            rows = rec.full().T.reshape(-1, len(self.columns))
-            return rows, carry[: self.nx], carry[self.nx : self.nx + nl], float(carry[-1])
+                if self.symbolic:
+                    carry, rec = self.step_fn(carry0)
+                    carry = carry.full()[:, -1]
+                else:
+                    carry, rec = self.step_fn(carry0, self.targets(t, x, w))
+                    carry = carry.full().ravel()
+                rows = rec.full().T.reshape(-1, len(self.columns))
+            wn = carry[self.nx : self.nx + nl]
+            self._remember(wn, carry[self.nx + nl : self.nx + 3 * nl])
+            return rows, carry[: self.nx], wn, float(carry[-1])
         ins = [x, w, t] if self.symbolic else [x, w, t, self.targets(t, x, w)]
         u, w1, rec = self.control_fn(*ins)
         w1 = np.asarray(w1).ravel()
@@ -184,6 +202,12 @@ class CompiledStep:
             xn, wn = np.asarray(res["xf"]).ravel(), np.asarray(res["zf"]).ravel()
             break
         return np.asarray(rec).T.reshape(1, -1), xn, wn, t + h
+
+    def _remember(self, w: np.ndarray, history: np.ndarray) -> None:
+        """Keep the stage-2 and stage-3 loads of the step that ended on ``w`` (the last two chunks')."""
+        while len(self._history) >= 2:
+            del self._history[next(iter(self._history))]
+        self._history[w.tobytes()] = history.copy()
 
     # ------------------------------------------------------------------ symbolic pieces
     def _select(self) -> np.ndarray:
@@ -198,7 +222,7 @@ class CompiledStep:
         model = self.model
         q, qs = track_data(self.surface, x[0])
         u0 = ca.DM.zeros(len(model.controls))
-        k1free, w1, r1 = self.near_stage.fn(x, u0, q, qs, wg)
+        k1free, w1, r1 = self.stage.fn(x, u0, q, qs, wg)
         out = model.outputs_fn(self.stage.ocp_x(x), w1[3:], u0, q, qs, model.parameters)
         return q, qs, k1free, w1, r1, out
 
@@ -241,19 +265,38 @@ class CompiledStep:
             res,
         )
 
-    def _advance(self, x: Any, u: Any, k1free: Any, w1: Any, h: float) -> tuple[Any, Any, Any]:
+    def _advance(self, x: Any, u: Any, k1free: Any, w1: Any, last: Any, h: float) -> tuple[Any, Any, Any, Any]:
+        """RK4 over ``h`` from ``x``; ``last`` holds the last step's stage-2, -3 and -4 loads (the predictors'
+        differences, module docstring). Returns the new state, the stage-4 loads, this step's stage-2 and
+        stage-3 loads and the largest residual of stages 2-4."""
         f = self.stage.fn
         S = ca.DM(self._select())
         k1 = k1free + ca.mtimes(S, u)
+        nl = N_CARRIED_LOADS
+        w2_last, w3_last, w4_last = last[:nl], last[nl : 2 * nl], last[2 * nl :]
+
+        retry = self._retry()
 
         def ev(xi: Any, wg: Any) -> tuple[Any, Any, Any]:
             q, qs = track_data(self.surface, xi[0])
-            return f(xi, u, q, qs, wg)
+            k, w, r = f(xi, u, q, qs, wg)
+            return tuple(retry(r > STAGE_RETRY, xi, u, q, qs, k, w, r))
 
-        k2, w2, r2 = ev(x + 0.5 * h * k1, w1)
-        k3, w3, r3 = ev(x + 0.5 * h * k2, w2)
-        k4, w4, r4 = ev(x + h * k3, w3)
-        return x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4), w4, ca.mmax(ca.vertcat(r2, r3, r4))
+        k2, w2, r2 = ev(x + 0.5 * h * k1, 2 * w1 - w2_last)
+        k3, w3, r3 = ev(x + 0.5 * h * k2, w2 + (w3_last - w2_last))
+        k4, w4, r4 = ev(x + h * k3, w3 + (w4_last - w3_last))
+        xn = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        return xn, w4, ca.vertcat(w2, w3), ca.mmax(ca.vertcat(r2, r3, r4))
+
+    def _retry(self) -> ca.Function:
+        """``(c, x, u, q, q_s, xdot, w, res)``: the stage's iterations once more from ``w`` when ``c``, else
+        ``(xdot, w, res)`` as they are; a conditional, so the iterations run only when ``c``."""
+        f = self.stage.fn
+        ins = [f.mx_in(i) for i in range(f.n_in() - 1)]
+        k, w, r = ca.MX.sym("xdot", f.sparsity_out(0)), ca.MX.sym("w", f.sparsity_out(1)), ca.MX.sym("r")
+        again = ca.Function("stage_again", [*ins, k, w, r], f(*ins, w))
+        keep = ca.Function("stage_keep", [*ins, k, w, r], [k, w, r])
+        return ca.Function.if_else("stage_retry", again, keep)
 
     def _build(self) -> None:
         opts = self.options
@@ -270,10 +313,11 @@ class CompiledStep:
         u, kref = self._controls(X, out, T)
         ins = [X, WG, Tm] if symbolic else [X, WG, Tm, Text]
         if opts.method == "rk4":
-            xn, w4, r = self._advance(X, u, k1free, w1, h)
+            W23 = ca.MX.sym("w23", 2 * N_CARRIED_LOADS)  # the last step's stage-2 and stage-3 loads
+            xn, w4, w23, r = self._advance(X, u, k1free, w1, ca.vertcat(W23, WG), h)
             rec = self._record(Tm, X, u, T, kref, out, q, qs, w1, ca.fmax(r1, r))
-            carry = ca.vertcat(xn, w4, Tm + h)
-            step = ca.Function("sim_step", [ca.vertcat(X, WG, Tm), *ins[3:]], [carry, rec])
+            carry = ca.vertcat(xn, w4, w23, Tm + h)
+            step = ca.Function("sim_step", [ca.vertcat(X, WG, W23, Tm), *ins[3:]], [carry, rec])
             if symbolic:
                 steps = max(1, round(opts.chunk_time / h))
                 fn = step.mapaccum("sim_chunk", steps)

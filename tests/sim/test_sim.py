@@ -161,6 +161,50 @@ def test_user_subclass_registers_and_rk4_converges_at_fourth_order(model):
     assert 8.0 < ratio < 25.0
 
 
+class SteerStep(Coast):
+    """Coast with the steer target stepped at 0.5 s: a kink in the controls the actuator makes of it."""
+
+    def targets(self, t, state, outputs):
+        return {**super().targets(t, state, outputs), "steer": -0.012 if t < 0.5 else -0.016}
+
+
+def test_a_kink_in_the_controls_takes_the_stages_iterations_again_not_the_run(model, monkeypatch):
+    """One Newton iteration per RK4 stage from loads extrapolated from the last step's (racesim.sim.step):
+    the steer step breaks the extrapolation; the stages it leaves above STAGE_RETRY iterate once more, so
+    every load solve ends as tight as that, the run is not escalated, and it ends where a run with six
+    iterations from the same predictors does. Without the retry the same kink leaves a larger residual."""
+    import racesim.sim.step as step
+
+    def run(iterations):
+        sim = Simulator(model, SteerStep(), vm(max_time=1.0, laps=0, stop_on=(), newton_iterations=iterations))
+        return sim, sim.run(x0=coast_x0(model))
+
+    sim, res = run(1)
+    _, tight = run(6)
+    assert not sim.escalated
+    assert res.column("newton_residual").max() <= step.STAGE_RETRY
+    scale = np.maximum(np.abs(tight.final_state), 1e-2)
+    assert np.max(np.abs(res.final_state - tight.final_state) / scale) < 1e-8
+    limit = step.STAGE_RETRY
+    monkeypatch.setattr(step, "STAGE_RETRY", math.inf)
+    _, bare = run(1)
+    assert bare.column("newton_residual").max() > 10 * limit
+
+
+def test_the_load_history_carries_over_from_one_compiled_chunk_to_the_next(model):
+    """The last step's stage loads ride in the compiled chunk's carry and, between chunks, in the step: ten
+    times as many calls of a tenth of the length end on the same state (to rounding)."""
+    L = model.surface.length
+    s, v = profile(L)
+    finals = []
+    for chunk in (0.5, 0.05):
+        drv = PathFollowing(PathFollowingParams(), speed_profile=(s, v))
+        opts = vm(start_speed=float(v[0]), laps=0, max_time=1.0, chunk_time=chunk)
+        finals.append(Simulator(model, drv, opts).run().final_state)
+    scale = np.maximum(np.abs(finals[0]), 1e-2)
+    assert np.max(np.abs(finals[0] - finals[1]) / scale) < 1e-12
+
+
 def test_fixed_and_variable_step_agree(model):
     rk = Simulator(model, Coast(), vm(step=0.005, max_time=1.0, laps=0, stop_on=())).run(x0=coast_x0(model))
     ida = Simulator(model, Coast(), vm(step=0.05, max_time=1.0, laps=0, method="idas", stop_on=())).run(
