@@ -21,13 +21,14 @@ step's stage-1 and the last step's stage-2 loads; stages 3 and 4 from the stage 
 difference in the last step (``w_3 = w_2 + (w_3' - w_2')``, ``w_4 = w_3 + (w_4' - w_3')``). The last
 step's stage-2 and stage-3 loads ride along in the compiled chunk's carry and, between chunks, in
 :class:`CompiledStep` (a chunk started from other loads starts without them: each difference zero).
-A stage still above :data:`STAGE_RETRY` after its iterations takes them once more, in a conditional
-that runs only then: a kink in the controls breaks the extrapolation (the replayed optimal Darlington
+A stage from 2 to 4 still above :data:`STAGE_RETRY` after its iterations takes them once more, in a
+conditional that runs only then (stage 1, as close as before, has no retry: its residual is recorded
+and escalates the chunk like any other): a kink in the controls breaks the extrapolation (the replayed optimal Darlington
 lap: the onset of braking at 2.0 s and t = 10.8 s, where one iteration left 5.8e-5 and 1.3e-3).
 ``bench/bench_sim.py`` at the default 5 ms (2026-12-22, A/B in one hour against two iterations at
 stages 2-4 from the stage before and one at stage 1): path following 221-230x real time against
 159-187x, the replay 192-207x against 174-181x, the laps the same to 5e-11 s, the largest residual
-1.0e-8 against 1.2e-8. At 20 ms the replay retries often: 272x.
+1.0e-8 against 1.2e-8. At 20 ms the replay retries more often: 272-451x over two runs.
 
 A driver with ``symbolic = True`` is compiled into the step and ``chunk_time / h`` steps run in one
 ``mapaccum`` call; otherwise the driver is called from Python every step.
