@@ -12,6 +12,7 @@ from scipy.optimize import fsolve
 
 from racesim.car import car_from_mapping, load_car
 from racesim.chassis import CORNERS
+from racesim.core.codegen import compiler_found
 from racesim.core.errors import ConfigError
 from racesim.core.params import from_mapping
 from racesim.io import yamlio
@@ -20,6 +21,13 @@ from racesim.multibody.integrate import rk4_step
 from racesim.multibody_data import MultibodyCarData
 
 ROOT = Path(__file__).resolve().parents[2]
+
+#: the long road runs (``drive_lap``: the laps and the banked ring) compile their step as ``racesim simulate
+#: --model multibody`` does by default (cached by content hash; CasADi's virtual machine without a C compiler):
+#: the two laps of the stiffening test took 16 s from an empty cache, the compiles included, against 177 s on
+#: the virtual machine. The other runs stay on the virtual machine, so both paths are driven: compiling their
+#: smaller steps took longer than running them (the straight: 39 s from an empty cache against 33 s).
+JIT = compiler_found()
 
 
 @pytest.fixture(scope="module")
@@ -273,7 +281,7 @@ def _multibody_on_bank(car, data, omega_z: float) -> tuple[dict[str, float], flo
     s = np.linspace(0.0, surface.length, 64, endpoint=False)
     reference = {"s": s, "u": np.full_like(s, BANK_SPEED), "n": 0 * s, "chi": 0 * s, "delta": 0 * s,
                  "omega_z": np.full_like(s, omega_z)}  # fmt: skip
-    result = drive_lap(mb, surface, reference, max_time=10.0)
+    result = drive_lap(mb, surface, reference, max_time=10.0, jit=JIT)
     assert result.stop_reason == "max_time"
     x = result.states[-1]
     assert abs(float(ca.DM(road.under(ca.DM(x[:3]), x[n_state])["n"]))) < 0.1  # on the line
@@ -496,7 +504,7 @@ def test_stiffening_the_tyres_and_lightening_the_wheels_moves_the_lap_toward_the
     target = reference_lap_time(reference, surface.length) / scale
     excess = {}
     for name, data in (("default", MultibodyCarData()), ("rigid", attrs.evolve(MultibodyCarData(), **REDUCED))):
-        result = drive_lap(build(car, data), surface, reference, speed_scale=scale, max_time=1.05 * target)
+        result = drive_lap(build(car, data), surface, reference, speed_scale=scale, max_time=1.05 * target, jit=JIT)
         assert result.stop_reason == "lap", name
         excess[name] = result.lap_time - target
     assert excess["default"] > 0.0
@@ -559,7 +567,9 @@ def test_it_drives_a_lap_of_the_flat_darlington_too() -> None:
     optimal = next(float(line.split()[2]) for line in path.read_text().splitlines() if line.startswith("# lap_time_s"))
     reference = reference_from_csv(path)
     assert reference_lap_time(reference, surface.length) == pytest.approx(optimal, rel=1e-4)
-    result = drive_lap(build(car, car.multibody), surface, reference, speed_scale=0.95, max_time=1.1 * optimal / 0.95)
+    result = drive_lap(
+        build(car, car.multibody), surface, reference, speed_scale=0.95, max_time=1.1 * optimal / 0.95, jit=JIT
+    )
     assert result.stop_reason == "lap"
     assert result.lap_time == pytest.approx(optimal / 0.95, rel=1e-3)
 
