@@ -172,6 +172,8 @@ def main() -> None:
     ap.add_argument("--ipopt-stagewise", action="store_true", help="also solve the stage-wise NLP with IPOPT")
     ap.add_argument("--fatrop", action="append", default=[], metavar="KEY=VALUE", help="a Fatrop option (repeat)")
     args = ap.parse_args()
+    if args.intervals < 2:
+        ap.error("--intervals: at least 2 (the lap closes on the last stage, which must not be the first)")
     sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")
     model = CarOnTrack(sc.car(), sc.track().surface(args.surface))
     opts = sc.section("solver") or SolverOptions()
