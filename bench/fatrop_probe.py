@@ -30,9 +30,7 @@ What it printed, and why Fatrop is not a backend: docs/model.md §6.1.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -200,16 +198,10 @@ def main() -> None:
     fatrop_options = {"calc_lam_p": False, "structure_detection": "manual", **sw["structure"], "expand": False,
                       "cache": sw["cache"], "equality": sw["equality"], "print_time": False,
                       "fatrop": {"max_iter": args.max_iter, "tolerance": 1e-8, "print_level": args.print_level, **extra}}  # fmt: skip
-    here = os.getcwd()
-    with tempfile.TemporaryDirectory() as scratch:  # Fatrop's interface saves nlp_hess_l.casadi in the cwd
-        os.chdir(scratch)
-        try:
-            t0 = time.perf_counter()
-            fatrop = ca.nlpsol("fatrop_lap", "fatrop", sw["nlp"], fatrop_options)
-            out = fatrop(x0=w0[index], lbx=lbx, ubx=ubx, lbg=sw["lbg"], ubg=sw["ubg"], p=pval)
-            wall = time.perf_counter() - t0
-        finally:
-            os.chdir(here)
+    t0 = time.perf_counter()
+    fatrop = ca.nlpsol("fatrop_lap", "fatrop", sw["nlp"], fatrop_options)
+    out = fatrop(x0=w0[index], lbx=lbx, ubx=ubx, lbg=sw["lbg"], ubg=sw["ubg"], p=pval)
+    wall = time.perf_counter() - t0
     stats = fatrop.stats()
     print(f"Fatrop, stage-wise NLP ({len(index)} variables{', first node fixed' if args.fixed_start else ''}): "
           f"{stats['return_status']} (success {stats['success']}), {stats['iter_count']} iterations, "
