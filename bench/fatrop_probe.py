@@ -115,9 +115,7 @@ def stagewise(std: LGRTranscription, periodic: bool) -> dict:
     LAM = ca.reshape(lam_g[c_rows.tolist()], nc, K)
     hv = ca.vec(d["hess"].map("stage_hess", "serial", K, [3, 4], [])(V, H, Q, p, lam_f, LAM))
     hr, hc = (iv[t, :].ravel(order="F") for t in d["hess_triplet"])
-    off = np.flatnonzero(hr != hc)
-    hess = assemble(np.concatenate([hr, hc[off]]), np.concatenate([hc, hr[off]]),
-                    ca.vertcat(hv, hv[off.tolist()]), (nw, nw))  # fmt: skip
+    hess = LGRTranscription.symmetric(hr, hc, hv, nw)
     zero = np.zeros(len(jr), dtype=np.int64)
     grad_lag = (lam_f * grad + assemble(jc, zero, jv * lam_g[jr.tolist()], (nw, 1))
                 + assemble(np.concatenate([plus, minus]), np.zeros(2 * len(lin_rows), dtype=np.int64),

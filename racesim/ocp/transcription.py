@@ -343,13 +343,18 @@ class LGRTranscription:
             jac_fg = ca.Function("nlp_jac_fg", [w, P], [f, grad, g, jac], ["x", "p"],
                                  ["f", "grad_f_x", "g", "jac_g_x"])  # fmt: skip
             hr, hc, hvals, lam_f, lam_g = self._hess_parts
-            off = np.flatnonzero(hr != hc)
-            full = self._assemble(np.concatenate([hr, hc[off]]), np.concatenate([hc, hr[off]]),
-                                  ca.vertcat(hvals, hvals[off.tolist()]), (self.nw, self.nw))  # fmt: skip
+            full = self.symmetric(hr, hc, hvals, self.nw)
             hess = ca.Function("nlp_hess_l", [w, P, lam_f, lam_g], [full], ["x", "p", "lam_f", "lam_g"],
                                ["hess_gamma_x_x"])  # fmt: skip
             return {"jac_fg": jac_fg, "hess_lag": hess, **no_ad}
         return {}
+
+    @classmethod
+    def symmetric(cls, rows: np.ndarray, cols: np.ndarray, vals: Any, n: int) -> ca.MX:
+        """The full symmetric (n x n) MX matrix of an upper triangle's triplets (``vals`` one per triplet)."""
+        off = np.flatnonzero(rows != cols)
+        return cls._assemble(np.concatenate([rows, cols[off]]), np.concatenate([cols, rows[off]]),
+                             ca.vertcat(vals, vals[off.tolist()]), (n, n))  # fmt: skip
 
     @staticmethod
     def _assemble(rows: np.ndarray, cols: np.ndarray, vals: Any, shape: tuple[int, int]) -> ca.MX:
