@@ -1,6 +1,6 @@
 """Real-time factor of one Darlington lap of the paper model, per driver and integrator.
 
-Run: ``.venv/bin/python bench/bench_sim.py [--steps 2 5 10 20] [--idas] [--no-jit] [--newton 1]``.
+Run: ``.venv/bin/python bench/bench_sim.py [--steps 2 5 10 20] [--idas] [--no-jit] [--newton 1] [--repeat 7]``.
 
 Drivers: ``path_following`` at a constant 45 m/s on the centre line, and ``replay`` of the refined
 optimal curved lap (``tests/sim/data/darlington_curved_refined.csv``, LQR feedback on the same model).
@@ -8,7 +8,10 @@ Integrators: fixed-step RK4 at each ``--steps`` (ms; the default step is 5 ms), 
 and advanced ``chunk_time`` (0.5 s) per call; with ``--idas``, CasADi's IDAS with the driver sampled
 every 5 ms. Printed per run: the lap time, its difference from the 5 ms RK4 lap of the same driver (the
 integration error a larger step costs), the wall time and the real-time factor. The first run compiles
-the step (cached afterwards); the build is reported apart and not counted.
+the step (cached afterwards); the build is reported apart and not counted. A lap takes 0.05-0.2 s of wall
+time at 5 ms, at the mercy of the machine's speed from one second to the next (the same lap ran at 300x and
+470x a minute apart on 2026-12-25), so each lap is run ``--repeat`` times (default 7) and the median
+real-time factor is printed with the slowest and fastest run.
 """
 
 from __future__ import annotations
@@ -16,6 +19,8 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+
+import numpy as np
 
 from racesim.drivers.path_following import PathFollowing, PathFollowingParams
 from racesim.scenario import load_scenario
@@ -41,6 +46,7 @@ def main() -> None:
     ap.add_argument("--idas", action="store_true", help="also CasADi's IDAS (slow)")
     ap.add_argument("--no-jit", action="store_true")
     ap.add_argument("--newton", type=int, default=1, help="Newton iterations on the loads per RK4 stage (default 1)")
+    ap.add_argument("--repeat", type=int, default=7, help="runs of each lap; the median real-time factor is printed")
     args = ap.parse_args()
     sc = load_scenario(ROOT / "scenarios" / "darlington.yaml")
     model = sc.model()
@@ -55,15 +61,18 @@ def main() -> None:
             t0 = time.perf_counter()
             sim = Simulator(model, _driver(sc, name, args.speed), opts)
             build = time.perf_counter() - t0
-            res = sim.run()
+            repeats = [sim.run() for _ in range(max(1, args.repeat))]
+            res = repeats[-1]
+            factors = sorted(r.real_time_factor for r in repeats)
+            median = float(np.median(factors))
             lap = res.lap_times[0] if res.lap_times else None
             if method == "rk4" and step == BASE_STEP:
                 base = lap
             diff = f"{(lap - base) * 1e3:+.3f} ms against 5 ms" if lap is not None and base is not None else "-"
             shown = f"{lap:.6f} s" if lap is not None else f"none ({res.stop_reason})"
             print(f"{name:15s} {method} {step * 1e3:4.0f} ms: lap {shown} ({diff}); {res.sim_time:.2f} s simulated "
-                  f"in {res.wall_s:.3f} s wall = {res.real_time_factor:.0f}x real time; build {build:.1f} s",
-                  flush=True)  # fmt: skip
+                  f"in {res.sim_time / median:.3f} s wall = {median:.0f}x real time (median of {len(repeats)}, "
+                  f"{factors[0]:.0f}-{factors[-1]:.0f}x); build {build:.1f} s", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -50,6 +50,9 @@ from racesim.io.csvio import read_csv
 from racesim.io.loading import resolve_reference
 
 COLUMNS = ("s", "u", "n", "chi", "delta", *(f"kappa_{c}" for c in CORNERS))
+#: the columns the targets read at the car's ``s`` (those present; ``n_line`` is made from ``n``)
+AT_S = ("u", "v", "chi", "omega_z", "n_line", "s_dot", "delta", "delta_rate", "delta_acc",
+        *(f"kappa_{c}" for c in CORNERS), *(f"kappa_rate_{c}" for c in CORNERS))  # fmt: skip
 #: used when present: starting state, feed-forward rates, time scaling, edge margin
 OPTIONAL = (
     "v",
@@ -152,6 +155,11 @@ class Replay(Driver):
         # one lap of the reference: the first L metres from its start
         keep = s < s[0] + L - 1e-6
         self._t = {k: PeriodicTable(s[keep], sol[k][keep], L, f"ref_{k}") for k in sol if k != "s"}
+        # the columns the targets read at s, in one table: one interval search a step instead of one per column
+        # (the same linear interpolation; 14 searches a step with the LQR)
+        self._at_keys = [k for k in AT_S if k in self._t]
+        self._at_table = PeriodicVectorTable(s[keep], np.column_stack([sol[k][keep] for k in self._at_keys]), L,
+                                             "replay_ref")  # fmt: skip
         self._start = {k: (s[keep], sol[k][keep], L) for k in self.solution if k != "s"}
         need = ("v", "omega_z", "delta_rate", *(f"fz_{c}" for c in CORNERS))
         self._lqr = None
@@ -162,6 +170,11 @@ class Replay(Driver):
                     f"replay feedback 'lqr' needs the reference column {missing[0]!r} (or use feedback: gains)"
                 )
             self._lqr = self._gains(model, {k: np.asarray(v, float)[keep] for k, v in sol.items()}, L)
+
+    def _at(self, s: Any) -> dict[str, Any]:
+        """The reference columns the targets read (:data:`AT_S`, those present) at ``s`` (m), from one lookup."""
+        v = self._at_table(s)
+        return {k: v[i] for i, k in enumerate(self._at_keys)}
 
     def _gains(self, model: Any, sol: dict[str, np.ndarray], length: float) -> tuple[Any, Any]:
         """Tables ``x_ref(s)`` (11) and ``K(s)`` (5 x 11, row-major) of the LQR (module docstring)."""
@@ -200,41 +213,41 @@ class Replay(Driver):
         return {k: float(np.interp(s0, grid, vals, period=L)) for k, (grid, vals, L) in self._start.items()}
 
     def targets(self, t: Any, state: dict[str, Any], outputs: dict[str, Any]) -> dict[str, Any]:
-        p, r = self.params, self._t
+        p = self.params
         s, u = state["s"], state["u"]
+        r = self._at(s)
         if self._lqr is not None:
-            return self._lqr_targets(state, outputs)
+            return self._lqr_targets(state, outputs, r)
         steer = (
-            r["delta"](s + u * p.lead_time)
-            - p.lateral_gain * (state["n"] - r["n_line"](s))
-            - p.heading_gain * (state["chi"] - r["chi"](s))
+            self._t["delta"](s + u * p.lead_time)
+            - p.lateral_gain * (state["n"] - r["n_line"])
+            - p.heading_gain * (state["chi"] - r["chi"])
         )
         if "omega_z" in r:
-            steer = steer - p.yaw_rate_gain * (state["omega_z"] - r["omega_z"](s))
-        out = {**self._feedforward(state, outputs), "steer": steer}
-        du = p.speed_gain * (r["u"](s) - u)
+            steer = steer - p.yaw_rate_gain * (state["omega_z"] - r["omega_z"])
+        out = {**self._feedforward(state, outputs, r), "steer": steer}
+        du = p.speed_gain * (r["u"] - u)
         if "v" in r and "omega_z" in r:  # the rear stepping out: lateral speed beyond the reference's, outward
-            du = du - p.rear_slip_gain * ca.fmax(ca.sign(-r["omega_z"](s)) * (state["v"] - r["v"](s)), 0)
+            du = du - p.rear_slip_gain * ca.fmax(ca.sign(-r["omega_z"]) * (state["v"] - r["v"]), 0)
         for c in CORNERS:
             extra = du if c.startswith("r") else ca.fmin(du, 0)
-            out[f"kappa_{c}"] = r[f"kappa_{c}"](s) + extra
+            out[f"kappa_{c}"] = r[f"kappa_{c}"] + extra
         return out
 
-    def _feedforward(self, state: dict[str, Any], outputs: dict[str, Any]) -> dict[str, Any]:
-        """The recorded rates scaled to the simulation's time: ``rho ref_rate(s)``."""
-        r, s = self._t, state["s"]
-        rho = outputs["s_dot"] / r["s_dot"](s) if "s_dot" in r else state["u"] / r["u"](s)
+    def _feedforward(self, state: dict[str, Any], outputs: dict[str, Any], r: dict[str, Any]) -> dict[str, Any]:
+        """The recorded rates scaled to the simulation's time: ``rho ref_rate(s)``; ``r`` the references at s."""
+        rho = outputs["s_dot"] / r["s_dot"] if "s_dot" in r else state["u"] / r["u"]
         out = {}
         if "delta_rate" in r:
-            out["steer_rate"] = rho * r["delta_rate"](s)
+            out["steer_rate"] = rho * r["delta_rate"]
         if "delta_acc" in r:
-            out["steer_acc"] = rho * rho * r["delta_acc"](s)
+            out["steer_acc"] = rho * rho * r["delta_acc"]
         for c in CORNERS:
             if f"kappa_rate_{c}" in r:
-                out[f"kappa_rate_{c}"] = rho * r[f"kappa_rate_{c}"](s)
+                out[f"kappa_rate_{c}"] = rho * r[f"kappa_rate_{c}"]
         return out
 
-    def _lqr_targets(self, state: dict[str, Any], outputs: dict[str, Any]) -> dict[str, Any]:
+    def _lqr_targets(self, state: dict[str, Any], outputs: dict[str, Any], r: dict[str, Any]) -> dict[str, Any]:
         from racesim.drivers.lqr import INPUTS
 
         x_tab, k_tab = self._lqr
@@ -244,8 +257,8 @@ class Replay(Driver):
         e = x - x_tab(s)
         K = ca.reshape(k_tab(s), len(names), len(INPUTS)).T
         dT = -ca.mtimes(K, e)
-        out = self._feedforward(state, outputs)
-        out["steer"] = self._t["delta"](s) + dT[0]
+        out = self._feedforward(state, outputs, r)
+        out["steer"] = r["delta"] + dT[0]
         for i, c in enumerate(CORNERS):
-            out[f"kappa_{c}"] = self._t[f"kappa_{c}"](s) + dT[1 + i]
+            out[f"kappa_{c}"] = r[f"kappa_{c}"] + dT[1 + i]
         return out

@@ -40,7 +40,8 @@ class StageSolver:
     """Explicit ODE ``xdot = f(x, u)`` of the simulator state by a Newton solve of the implicit rows.
 
     ``fn(x[12], u[5], q[nq], q_s[nq], w0[7]) -> (xdot[12], w[7], residual_norm)``; ``w`` holds the
-    three accelerations and the four loads (N, negative in contact).
+    three accelerations and the four loads (N, negative in contact). ``observe_fn`` takes the same inputs and
+    adds the model's named outputs at the solved loads (one Function: their common terms computed once).
     """
 
     def __init__(self, model: Any, newton_iterations: int = 3) -> None:
@@ -99,13 +100,16 @@ class StageSolver:
         r_end = ca.Function("r", [Wv, X, U, Q, QS], [r_imp])(w, X, U, Q, QS)
         scale = np.array([1.0, 1.0, 1.0 / self.model.car.chassis.i_zz, 1.0, 1e-4, 1e-4, 1e-2])
         xdot = ca.substitute(xs_dot, Wv, w)
-        return ca.Function(
-            "stage",
-            [X, U, Q, QS, W0],
-            [xdot, w, ca.norm_inf(r_end * scale)],
-            ["x", "u", "q", "q_s", "w0"],
-            ["xdot", "w", "res"],
-        )
+        outs = [xdot, w, ca.norm_inf(r_end * scale)]
+        names = ["x", "u", "q", "q_s", "w0"], ["xdot", "w", "res"]
+        # the stage with the model's outputs at its loads (the observation a step starts with)
+        model = self.model
+        out = model.outputs_fn(self.ocp_x(X), w[3:], U, Q, QS, model.parameters)
+        self.observe_fn = ca.Function("stage_observe", [X, U, Q, QS, W0], ca.cse([*outs, out]),
+                                      names[0], [*names[1], "outputs"])  # fmt: skip
+        # common subexpressions merged (the Newton step, the residual after it and the outputs repeat the
+        # geometry, tyre and aero terms): 6732 -> 5953 operations, and 9586 -> 6192 with the outputs
+        return ca.Function("stage", [X, U, Q, QS, W0], ca.cse(outs), *names)
 
 
 _TRACK_FNS: dict[int, tuple[Any, ca.Function]] = {}

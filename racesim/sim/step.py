@@ -223,8 +223,7 @@ class CompiledStep:
         model = self.model
         q, qs = track_data(self.surface, x[0])
         u0 = ca.DM.zeros(len(model.controls))
-        k1free, w1, r1 = self.stage.fn(x, u0, q, qs, wg)
-        out = model.outputs_fn(self.stage.ocp_x(x), w1[3:], u0, q, qs, model.parameters)
+        k1free, w1, r1, out = self.stage.observe_fn(x, u0, q, qs, wg)
         return q, qs, k1free, w1, r1, out
 
     def _targets(self, t: Any, x: Any, out: Any) -> Any:
