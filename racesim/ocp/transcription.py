@@ -28,7 +28,12 @@ scattered into the global sparse matrices by constant index maps (shared end nod
 are handed to ``nlpsol`` (``grad_f``, ``jac_g``, ``hess_lag``), so CasADi runs no AD on the large
 mapped MX graph: on the bench problem this cut the build from 4.4 s to 0.4 s and the derivative
 evaluation time 7x at 1000 intervals (``bench/bench_transcription.py``). ``derivatives="casadi"``
-in the backend falls back to CasADi's own AD of the graph.
+in the backend falls back to CasADi's own AD of the graph. Their common subexpressions are merged
+(``casadi.cse``) before they are compiled or run: on the full model at degree 3 the Hessian has 19 % fewer
+operations and the constraints 57 % fewer; on Darlington at 60 intervals (225 iterations, the same iterates)
+the function evaluations took 13.1-15.9 s against 19.8-21.5 s on CasADi's virtual machine and 1.8 s against
+2.0-2.4 s compiled (2026-12-25), and the C compile of ``make demo`` 16 s against 35 s. A built set is kept
+for the process (:data:`KEPT_DERIVATIVES`), so the next backend of the same car model does not form it again.
 
 Symbols
 -------
@@ -42,8 +47,10 @@ Symbols
 
 from __future__ import annotations
 
+import hashlib
 import inspect
 import time
+from collections import OrderedDict
 from typing import Any
 
 import casadi as ca
@@ -67,6 +74,14 @@ def _derivatives_code() -> str:
             return f"racesim {version('racesim')}"
         except PackageNotFoundError:
             return "racesim unknown version"
+
+
+#: interval derivatives built in this process, by the interval Function's serialisation, degree and compiled
+#: flag (the last :data:`KEPT_DERIVATIVES`): another backend of the same car model reuses them (the curved and
+#: flat surfaces of ``--surface both``, the points of a sweep, a restart), instead of forming them again
+#: (2 s at degree 3 on the full model without a compiler)
+_BUILT_DERIVATIVES: OrderedDict[tuple[str, int, bool], dict[str, Any]] = OrderedDict()
+KEPT_DERIVATIVES = 4
 
 
 def _bound(lo: np.ndarray, hi: np.ndarray, nom: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -170,6 +185,14 @@ class LGRTranscription:
             return self._derivatives[N]
         nx, nu, nz, nq, np_ = self.nx, self.nu, self.nz, self.nq, self.np_
         f = self.interval_function(N)
+        try:
+            built: tuple[str, int, bool] | None = (hashlib.sha256(f.serialize().encode()).hexdigest(), N, self.compiled)
+        except RuntimeError:  # a node CasADi cannot serialise (a user's callback): built for this problem only
+            built = None
+        if built in _BUILT_DERIVATIVES:
+            _BUILT_DERIVATIVES.move_to_end(built)
+            self._derivatives[N] = _BUILT_DERIVATIVES[built]
+            return self._derivatives[N]
         nv = nx * (N + 1) + (nu + nz) * N
         Sym = ca.SX if f.is_a("SXFunction") else ca.MX
         names = [f"lgr_fg_N{N}", f"lgr_jac_N{N}", f"lgr_grad_N{N}", f"lgr_hess_N{N}"]
@@ -191,11 +214,16 @@ class LGRTranscription:
             def nzs(M: Any) -> Any:
                 return ca.sparsity_cast(M, ca.Sparsity.dense(M.nnz())) if M.nnz() else Sym(0, 1)
 
+            def merged(outs: list[Any]) -> list[Any]:
+                # common subexpressions merged (AD and the mapped model repeat them): on the full model at
+                # degree 3, fg 16927 -> 7358 operations, jac 51144 -> 31893, hess 135144 -> 108924
+                return ca.cse(outs) if Sym is ca.SX else outs
+
             funcs = [
-                ca.Function(names[0], [v, h, q, p], [c, J]),
-                ca.Function(names[1], [v, h, q, p], [nzs(Jc)]),
-                ca.Function(names[2], [v, h, q, p], [ca.gradient(J, v)]),
-                ca.Function(names[3], [v, h, q, p, sigma, lam], [nzs(Hl)]),
+                ca.Function(names[0], [v, h, q, p], merged([c, J])),
+                ca.Function(names[1], [v, h, q, p], merged([nzs(Jc)])),
+                ca.Function(names[2], [v, h, q, p], merged([ca.gradient(J, v)])),
+                ca.Function(names[3], [v, h, q, p, sigma, lam], merged([nzs(Hl)])),
             ]
             triplets = [*Jc.sparsity().get_triplet(), *Hl.sparsity().get_triplet()]
             arrays = dict(zip(("jac_rows", "jac_cols", "hess_rows", "hess_cols"), triplets))
@@ -217,6 +245,10 @@ class LGRTranscription:
             "hess_triplet": [arrays["hess_rows"], arrays["hess_cols"]],
         }
         self._derivatives[N] = out
+        if built is not None:
+            _BUILT_DERIVATIVES[built] = out
+        while len(_BUILT_DERIVATIVES) > KEPT_DERIVATIVES:
+            _BUILT_DERIVATIVES.popitem(last=False)
         return out
 
     def _group_indices(self, N: int, ks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

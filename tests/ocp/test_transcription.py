@@ -59,3 +59,19 @@ def test_casadi_ad_path_gives_the_same_solution() -> None:
     assert a.converged and b.converged and a.iterations == b.iterations
     assert a.J == pytest.approx(b.J, rel=1e-12)
     np.testing.assert_allclose(a.x, b.x, atol=1e-10)
+
+
+def test_a_second_transcription_of_the_same_equations_reuses_the_built_derivatives() -> None:
+    """The interval derivatives are kept for the process by the interval Function's serialisation: another
+    transcription (another backend, another mesh) of the same equations takes them as built, while other
+    equations get their own, which match CasADi's AD of their own NLP."""
+    first = LGRTranscription(lq_problem(10.0, 1.0, 0.5, dae=True, time_state=True), Mesh.uniform(10.0, 6, 3))
+    again = LGRTranscription(lq_problem(10.0, 1.0, 0.5, dae=True, time_state=True), Mesh.uniform(10.0, 9, 3))
+    other = LGRTranscription(lq_problem(10.0, 1.0, 0.5, dae=False, time_state=True), Mesh.uniform(10.0, 6, 3))
+    assert again.interval_derivatives(3)["hess"] is first.interval_derivatives(3)["hess"]
+    assert other.interval_derivatives(3)["hess"] is not first.interval_derivatives(3)["hess"]
+    w, P = other.nlp["x"], other.nlp["p"]
+    w0 = np.random.default_rng(2).uniform(-1.0, 1.0, other.nw)
+    ref = ca.Function("j", [w, P], [ca.jacobian(other.nlp["g"], w)])(w0, other.parameter_values())
+    np.testing.assert_allclose(np.array(ca.densify(other.jac_g(w0, other.parameter_values())[1])),
+                               np.array(ca.densify(ref)), atol=1e-12)  # fmt: skip
