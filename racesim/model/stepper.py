@@ -51,7 +51,7 @@ class StageSolver:
         self.nu = len(model.controls)
         self.nq = model.nq
         self.newton_iterations = int(newton_iterations)
-        self.fn = self._build()
+        self.fn, self.observe_fn = self._build()
 
     def ocp_x(self, xs: Any) -> Any:
         """OCP-layout state (``t`` = 0) from the simulator state."""
@@ -84,7 +84,8 @@ class StageSolver:
         xs_dot = ca.vertcat(s_dot, full)
         return A, Z, r_imp, xs_dot, s_dot
 
-    def _build(self) -> ca.Function:
+    def _build(self) -> tuple[ca.Function, ca.Function]:
+        """The stage Function and the same with the model's outputs (the observation a step starts with)."""
         X = ca.SX.sym("x", self.nx)
         U = ca.SX.sym("u", self.nu)
         Q = ca.SX.sym("q", self.nq)
@@ -102,14 +103,14 @@ class StageSolver:
         xdot = ca.substitute(xs_dot, Wv, w)
         outs = [xdot, w, ca.norm_inf(r_end * scale)]
         names = ["x", "u", "q", "q_s", "w0"], ["xdot", "w", "res"]
-        # the stage with the model's outputs at its loads (the observation a step starts with)
         model = self.model
         out = model.outputs_fn(self.ocp_x(X), w[3:], U, Q, QS, model.parameters)
-        self.observe_fn = ca.Function("stage_observe", [X, U, Q, QS, W0], ca.cse([*outs, out]),
-                                      names[0], [*names[1], "outputs"])  # fmt: skip
         # common subexpressions merged (the Newton step, the residual after it and the outputs repeat the
         # geometry, tyre and aero terms): 6732 -> 5953 operations, and 9586 -> 6192 with the outputs
-        return ca.Function("stage", [X, U, Q, QS, W0], ca.cse(outs), *names)
+        stage = ca.Function("stage", [X, U, Q, QS, W0], ca.cse(outs), *names)
+        observe = ca.Function("stage_observe", [X, U, Q, QS, W0], ca.cse([*outs, out]), names[0],
+                              [*names[1], "outputs"])  # fmt: skip
+        return stage, observe
 
 
 _TRACK_FNS: dict[int, tuple[Any, ca.Function]] = {}
