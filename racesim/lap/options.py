@@ -45,7 +45,9 @@ LAP_IPOPT: dict = {
 #: car model and degree (cached by content hash, for every mesh and both surfaces): on ``make demo``'s
 #: 450-point Darlington it took 35 s, and the first curved solve took 66.3 s in all compiled against 66.5 s on
 #: CasADi's virtual machine (291 iterations, 24.5 s against 60.5 s); every later solve gains the 2.5x. Below
-#: about 400 points a first solve does not win the compile back
+#: about 400 points a first solve does not win the compile back. With the derivatives' common terms merged
+#: (2026-12-25) the compile takes 16 s, and a 180-point solve 21.7 s on the virtual machine against 11.8 s compiled:
+#: still no gain for a first solve there
 JIT_MIN_POINTS = 400
 
 
