@@ -16,7 +16,9 @@ from racesim.core.errors import ConfigError
 from racesim.core.periodic import periodic_rate
 
 
-def _grid(x: Any, values: Any, name: str) -> tuple[np.ndarray, np.ndarray]:
+def check_grid(x: Any, values: Any, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """``x`` and ``values`` as float arrays, or a ConfigError naming ``name``: two or more finite points, one
+    value each, ``x`` strictly increasing (what every table here needs)."""
     x = np.asarray(x, float).ravel()
     v = np.asarray(values, float).ravel()
     if len(x) != len(v) or len(x) < 2:
@@ -32,7 +34,7 @@ class Table:
     """Linear interpolation with end values held; ``table(x)`` for a float or an MX/SX-free MX ``x``."""
 
     def __init__(self, x: Any, values: Any, name: str = "table") -> None:
-        x, v = _grid(x, values, name)
+        x, v = check_grid(x, values, name)
         self.x, self.values = x, v
         self._fn = ca.interpolant(name, "linear", [list(x)], list(v))
         self.lo, self.hi = float(x[0]), float(x[-1])
@@ -47,7 +49,7 @@ class PeriodicTable:
     """Linear interpolation over one lap of length ``L``, periodic in ``s``."""
 
     def __init__(self, s: Any, values: Any, length: float, name: str = "lap_table") -> None:
-        s, v = _grid(s, values, name)
+        s, v = check_grid(s, values, name)
         s_w = np.mod(s, length)
         order = np.argsort(s_w, kind="stable")
         s_w, v = s_w[order], v[order]

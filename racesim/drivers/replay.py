@@ -45,7 +45,7 @@ from racesim.core import params as _params
 from racesim.core.errors import ConfigError
 from racesim.core.params import quantity
 from racesim.drivers.base import Driver
-from racesim.drivers.lookup import PeriodicTable, PeriodicVectorTable
+from racesim.drivers.lookup import PeriodicTable, PeriodicVectorTable, check_grid
 from racesim.io.csvio import read_csv
 from racesim.io.loading import resolve_reference
 
@@ -154,10 +154,13 @@ class Replay(Driver):
         sol["n_line"] = self.line()
         # one lap of the reference: the first L metres from its start
         keep = s < s[0] + L - 1e-6
-        self._t = {k: PeriodicTable(s[keep], sol[k][keep], L, f"ref_{k}") for k in sol if k != "s"}
-        # the columns the targets read at s, in one table: one interval search a step instead of one per column
-        # (the same linear interpolation; 14 searches a step with the LQR)
-        self._at_keys = [k for k in AT_S if k in self._t]
+        for k in sol:  # every column checked as a table of its own would be (finite, s increasing)
+            if k != "s":
+                check_grid(s[keep], sol[k][keep], f"ref_{k}")
+        # the steer ahead of the car (gains feedback); the columns the targets read at s in one table: one interval
+        # search a step instead of one per column (the same linear interpolation; 14 searches a step with the LQR)
+        self._delta = PeriodicTable(s[keep], sol["delta"][keep], L, "ref_delta")
+        self._at_keys = [k for k in AT_S if k in sol]
         self._at_table = PeriodicVectorTable(s[keep], np.column_stack([sol[k][keep] for k in self._at_keys]), L,
                                              "replay_ref")  # fmt: skip
         self._start = {k: (s[keep], sol[k][keep], L) for k in self.solution if k != "s"}
@@ -219,7 +222,7 @@ class Replay(Driver):
         if self._lqr is not None:
             return self._lqr_targets(state, outputs, r)
         steer = (
-            self._t["delta"](s + u * p.lead_time)
+            self._delta(s + u * p.lead_time)
             - p.lateral_gain * (state["n"] - r["n_line"])
             - p.heading_gain * (state["chi"] - r["chi"])
         )

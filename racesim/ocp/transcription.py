@@ -186,9 +186,10 @@ class LGRTranscription:
         nx, nu, nz, nq, np_ = self.nx, self.nu, self.nz, self.nq, self.np_
         f = self.interval_function(N)
         try:
-            built: tuple[str, int, bool] | None = (hashlib.sha256(f.serialize().encode()).hexdigest(), N, self.compiled)
+            serialised: str | None = f.serialize()
         except RuntimeError:  # a node CasADi cannot serialise (a user's callback): built for this problem only
-            built = None
+            serialised = None
+        built = None if serialised is None else (hashlib.sha256(serialised.encode()).hexdigest(), N, self.compiled)
         if built in _BUILT_DERIVATIVES:
             _BUILT_DERIVATIVES.move_to_end(built)
             self._derivatives[N] = _BUILT_DERIVATIVES[built]
@@ -233,7 +234,7 @@ class LGRTranscription:
             # compiled, f and g have no AD: derivative_options then keeps CasADi from differentiating them.
             # The cached library is found from the interval function and this method's code alone (no
             # derivative is formed and no C code generated to find it, 1.4 s at degree 3 on the full model)
-            key = f"{f.serialize()}\nN={N}\n{_derivatives_code()}"
+            key = f"{f.serialize() if serialised is None else serialised}\nN={N}\n{_derivatives_code()}"
             funcs, arrays = compile_keyed(key, names, build, kind="ocp", prefix="lgr", flags=("-O1",))
         else:
             funcs, arrays = build()
