@@ -169,10 +169,12 @@ class CasadiLGR(OCPBackend):
         self.continuation = list(continuation) if continuation is not None else None
         self.mesh = mesh or self.transcription.mesh(problem.length)
         self._nlp: LGRTranscription | None = None
+        #: the current transcription's IPOPT instance (``run_nlpsol``'s cache of one), dropped with a change of
+        #: mesh: it holds its linear solver's factors until it goes, and builds again in milliseconds
         self._solvers: dict[str, Any] = {}
-        #: transcriptions (and their solvers) of meshes used before the current one, latest first: the
-        #: continuation meshes and the mesh itself, so a second cold solve builds nothing
-        self._kept: list[tuple[LGRTranscription, dict[str, Any]]] = []
+        #: transcriptions of meshes used before the current one, latest first: the continuation meshes and the
+        #: mesh itself, so a second cold solve assembles no NLP
+        self._kept: list[LGRTranscription] = []
         #: interval Functions and derivatives by degree, shared by all transcriptions (they do not depend
         #: on the mesh): a new mesh, e.g. a continuation level or a refinement pass, only assembles its NLP
         self._interval_code: dict[str, dict[int, Any]] = {}
@@ -202,15 +204,15 @@ class CasadiLGR(OCPBackend):
         """The NLP on ``mesh``: the current one, a kept one (e.g. a continuation mesh's), or a new one."""
         if self._nlp is None or not self._nlp.mesh.same_as(mesh):
             if self._nlp is not None:
-                self._kept.insert(0, (self._nlp, self._solvers))
-            found = next((i for i, (nlp, _) in enumerate(self._kept) if nlp.mesh.same_as(mesh)), None)
+                self._kept.insert(0, self._nlp)
+            self._solvers = {}
+            found = next((i for i, nlp in enumerate(self._kept) if nlp.mesh.same_as(mesh)), None)
             if found is not None:
-                self._nlp, self._solvers = self._kept.pop(found)
+                self._nlp = self._kept.pop(found)
             else:
                 compiled = self.jit and self.derivatives == "interval" and self.nlp_solver in ("ipopt", "sqpmethod")
                 self._nlp = LGRTranscription(self.problem, mesh, expand=self.expand, compiled=compiled,
                                              shared=self._interval_code)  # fmt: skip
-                self._solvers = {}
                 self._unreported_build += self._nlp.build_time
             levels = len(self.continuation) if self.continuation is not None else len(self.coarse_intervals)
             del self._kept[max(1, levels) :]
@@ -469,8 +471,10 @@ class CasadiLGR(OCPBackend):
             status=out["status"],
             converged=out["success"],
             iterations=out["iterations"],
-            build_time=self._report_build() + out["build_time"],
-            solve_time=out["solve_time"],
+            # IPOPT's set-up is built for each mesh the solve is on (about 2 ms from the assembled derivatives;
+            # CasADi's own AD of the NLP with derivatives="casadi"), so it counts as solve time
+            build_time=self._report_build(),
+            solve_time=out["build_time"] + out["solve_time"],
             max_violation=viol,
             start_violation=start_viol,
             parameters=p,

@@ -212,6 +212,11 @@ def run_nlpsol(
 ) -> dict[str, Any]:
     """Build (or reuse from ``solver_cache``) and run one ``nlpsol``; return the result dict.
 
+    ``solver_cache`` keeps one solver: one with other options replaces the one before, which is freed before the
+    new one is built. An IPOPT instance keeps its linear solver's factors until it is destroyed: after a cold
+    solve at 1000 intervals, freeing its instance returned 211 MiB, and a warm re-solve beside it (other options)
+    had peaked 100 MiB above the cold solve at 2000. Building an ``nlpsol`` from given derivatives takes about 2 ms.
+
     With ``stall`` (IPOPT only), a solve that has stalled (:class:`StallWatch`) is stopped, with status
     :data:`STALLED`.
 
@@ -260,6 +265,8 @@ def run_nlpsol(
     with contextlib.redirect_stdout(writer):
         solver = None if solver_cache is None else solver_cache.get(key)
         if solver is None:
+            if solver_cache is not None:
+                solver_cache.clear()  # the solver with other options (and its factors) goes first
             solver = ca.nlpsol("racesim_nlp", plugin, nlp, opts)
             built = time.perf_counter() - t0
             if solver_cache is not None:

@@ -293,7 +293,7 @@ class LGRTranscription:
         self.groups: dict[int, np.ndarray] = {}
         J: Any = 0
         g_parts, jac_vals, grad_vals = [], [], []
-        jrows, jcols, grows, hrows, hcols = [], [], [], [], []
+        jrows, jcols, grows = [], [], []
         group_rows: list[tuple[int, int, int]] = []
         row0 = 0
         for N in sorted(set(int(d) for d in mesh.degrees)):
@@ -313,9 +313,6 @@ class LGRTranscription:
             jcols.append(iv[lc, :].ravel(order="F"))
             grad_vals.append(ca.vec(d["grad"].map(f"lgr_grad_map_N{N}", "serial", Kg, [3], [])(V, Hg, Qg, p)))
             grows.append(iv.ravel(order="F"))
-            hr, hc = d["hess_triplet"]
-            hrows.append(iv[hr, :].ravel(order="F"))
-            hcols.append(iv[hc, :].ravel(order="F"))
             group_rows.append((N, row0, nc * Kg))
             row0 += nc * Kg
         periodic = [i for i, n in enumerate(self.problem.states.names) if n not in self.problem.non_periodic]
@@ -350,14 +347,25 @@ class LGRTranscription:
             LAM = ca.reshape(lam_g[r0 : r0 + n], d["nc"], len(ks))
             hmap = d["hess"].map(f"lgr_hess_map_N{N}", "serial", len(ks), [3, 4], [])
             hv.append(ca.vec(hmap(V, Hg, Qg, p, lam_f, LAM)))
-        hr, hc = np.concatenate(hrows), np.concatenate(hcols)
-        # upper triangle globally (the stacked local order is increasing in w, but do not rely on it)
-        hr, hc = np.minimum(hr, hc), np.maximum(hr, hc)
+        hr, hc = self._hessian_triplets()
         hvals = ca.vertcat(*hv)
-        self._hess_parts = (hr, hc, hvals, lam_f, lam_g)
+        self._hess_parts = (hvals, lam_f, lam_g)  # the index arrays are made again when asked (22 MiB at 2000)
         hess = self._assemble(hr, hc, hvals, (self.nw, self.nw))
         self.hess_lag = ca.Function("nlp_hess_l", [w, P, lam_f, lam_g], [hess],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])  # fmt: skip
+
+    def _hessian_triplets(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rows and columns in ``w`` of the stacked interval Hessians' entries, upper triangle, in the order of
+        the mapped values (degree group by group, interval by interval)."""
+        rows, cols = [], []
+        for N, ks in self.groups.items():
+            iv, _ = self._group_indices(N, ks)
+            hr, hc = self.interval_derivatives(N)["hess_triplet"]
+            rows.append(iv[hr, :].ravel(order="F"))
+            cols.append(iv[hc, :].ravel(order="F"))
+        hr, hc = np.concatenate(rows), np.concatenate(cols)
+        # upper triangle globally (the stacked local order is increasing in w, but do not rely on it)
+        return np.minimum(hr, hc), np.maximum(hr, hc)
 
     def derivative_options(self, plugin: str = "ipopt") -> dict[str, Any]:
         """``nlpsol`` options handing over the assembled derivatives (no AD on the NLP graph).
@@ -375,7 +383,8 @@ class LGRTranscription:
             g, jac = self.jac_g(w, P)
             jac_fg = ca.Function("nlp_jac_fg", [w, P], [f, grad, g, jac], ["x", "p"],
                                  ["f", "grad_f_x", "g", "jac_g_x"])  # fmt: skip
-            hr, hc, hvals, lam_f, lam_g = self._hess_parts
+            hvals, lam_f, lam_g = self._hess_parts
+            hr, hc = self._hessian_triplets()
             full = self.symmetric(hr, hc, hvals, self.nw)
             hess = ca.Function("nlp_hess_l", [w, P, lam_f, lam_g], [full], ["x", "p", "lam_f", "lam_g"],
                                ["hess_gamma_x_x"])  # fmt: skip

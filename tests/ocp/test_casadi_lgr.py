@@ -104,6 +104,21 @@ def test_warm_start_after_parameter_change_takes_fewer_iterations() -> None:
     assert fine.converged and fine.J == pytest.approx(cold.J, rel=1e-4)
 
 
+def test_one_ipopt_instance_is_kept_and_a_change_of_options_or_mesh_frees_the_last() -> None:
+    # an IPOPT instance holds its linear solver's factors until it goes (hundreds of MiB at 2000 intervals)
+    pb = lq_problem(L, A, R, dae=True, u_max=0.3, time_state=True)
+    backend = CasadiLGR(pb, transcription=Radau(4, 30))
+    first = backend.solve()
+    (cold,) = backend._solvers.values()
+    warm = backend.solve(warm_start=first, parameters=np.array([A, 1.1 * R]))  # other IPOPT options
+    (kept,) = backend._solvers.values()
+    assert kept is not cold
+    again = backend.solve(warm_start=warm, parameters=np.array([A, 1.2 * R]))  # the same options: reused
+    assert again.converged and next(iter(backend._solvers.values())) is kept
+    backend.transcribe(Mesh.uniform(L, 12, 4))  # another mesh: its NLP is kept, its solver is not
+    assert backend._solvers == {}
+
+
 def test_max_iter_returns_last_iterate_not_converged() -> None:
     pb = lq_problem(L, A, R, dae=True, u_max=0.3)
     lines: list[str] = []
@@ -232,7 +247,8 @@ def test_cold_start_through_a_coarse_mesh() -> None:
     fine_nlp = backend.transcribe(backend.mesh)
     again = backend.solve()  # both meshes' NLPs are kept: a second cold solve builds nothing
     assert backend.transcribe(backend.mesh) is fine_nlp and again.J == pytest.approx(staged.J, rel=1e-12)
-    # and reports no build time: each NLP's build (and IPOPT's set-up) is counted by the first solve only
+    # and reports no build time: each NLP's build is counted by the first solve only (IPOPT's set-up, made again
+    # for each mesh a solve is on, is solve time)
     assert staged.history[0]["build_s"] > 0 and staged.history[1]["build_s"] > 0
     assert again.build_time == 0.0 and [h["build_s"] for h in again.history] == [0.0, 0.0]
     # a ladder: each level from the one before; all three NLPs are kept, so again nothing is built
